@@ -1,0 +1,46 @@
+"""The CasADi Lagrangian model against Kane's method in sympy (tests/kane_reference.py)."""
+
+import numpy as np
+import pytest
+from kane_reference import two_body_accelerations
+
+from tssopt.model import build_model
+from tssopt.params import SystemParameters
+
+
+def random_case(rng, eccentricity, taut=True):
+    system = SystemParameters(
+        masses=rng.uniform(0.5, 2.0, 2),
+        inertias=[rng.uniform(0.8, 1.2, 3) for _ in range(2)],
+        stiffness=[rng.uniform(1e3, 1e5)],
+        attachments=rng.uniform(-1.0, 1.0, (1, 2, 3)),
+        eccentricity=eccentricity,
+    )
+    model = build_model(2)
+    layout = model.layout
+    x = np.concatenate((rng.uniform(-1.0, 1.0, 9), rng.uniform(-2.0, 2.0, 9)))
+    x[layout.length(0)] = rng.uniform(20.0, 40.0)
+    theta = rng.uniform(0, 2 * np.pi)
+    u = np.zeros(layout.n_inputs)
+    u[2:8] = system.attachment_array.reshape(-1)
+    u[8] = rng.uniform(-5.0, 5.0)  # tension-control force on l
+    distance = model.evaluate_outputs(theta, x, u, system.vector())["distance"][0]
+    u[0] = distance * (0.97 if taut else 1.05)  # l0 below the distance: taut
+    u[1] = rng.uniform(-1.0, 1.0)  # dl0 does not enter the dynamics
+    return system, model, theta, x, u
+
+
+@pytest.mark.parametrize("eccentricity", [0.0, 0.3])
+@pytest.mark.parametrize("taut", [True, False])
+def test_accelerations_equal_kanes_method(eccentricity, taut):
+    rng = np.random.default_rng(7 + int(taut) + int(10 * eccentricity))
+    for _ in range(5):
+        system, model, theta, x, u = random_case(rng, eccentricity, taut)
+        reference, kane_mass_matrix = two_body_accelerations(theta, x, u, system)
+        ddq = np.asarray(model.accelerations(theta, x, u, system.vector())).ravel()
+        # Round-off: measured differences are 1e-16 of the largest acceleration.
+        assert np.max(np.abs(ddq - reference)) < 1e-12 * np.max(np.abs(reference))
+        # M = ∂²L/∂q'² with L = (T - V)/ν is ν times the time-domain mass matrix.
+        nu = (1 + eccentricity * np.cos(theta)) ** 2 / (1 - eccentricity**2) ** 1.5
+        mass_matrix = np.asarray(model.mass_matrix(theta, x, u, system.vector()))
+        np.testing.assert_allclose(mass_matrix, nu * kane_mass_matrix, rtol=1e-12, atol=1e-12)
