@@ -1,0 +1,228 @@
+"""Steady-spin equilibria of the model itself, and the paper's initial states.
+
+The paper (Kumar & Yasaka 2005, eqs. 3-4) finds the tether strains of an "instantaneous
+equilibrium": the array lies on one line at angle β_e, spinning rigidly at β_e', and
+its separations do not accelerate. Here the same condition is imposed on the model's
+own equations of motion ``M q'' = F``: with the line's state fixed, the separations l_j
+are the unknowns and ``l_j'' = 0`` is required, the other accelerations being whatever
+the equations give (for β_e = 0 they vanish too). No closed form is coded again; eqs.
+(3) and (4) serve as independent checks in the tests.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.optimize
+
+from tssopt.laws import ConstantLength, FixedOffsets, Inputs
+from tssopt.model import build_model
+from tssopt.params import SystemParameters
+
+__all__ = ["AttitudeRates", "Equilibrium", "EquilibriumError", "initial_state", "steady_spin"]
+
+
+class EquilibriumError(ValueError):
+    """No taut steady-spin equilibrium exists (or the solve failed)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Equilibrium:
+    """A rigidly spinning in-plane line that does not stretch.
+
+    Attributes
+    ----------
+    spin_rate : float
+        β_e' = dβ/dθ of every tether [rad/rad].
+    beta : float
+        β_e, the line's angle from the local vertical [rad].
+    theta : float
+        True anomaly at which the equilibrium holds (matters for e > 0) [rad].
+    unstretched_lengths : numpy.ndarray, shape (n-1,)
+        l_j0.
+    separations : numpy.ndarray, shape (n-1,)
+        Centre distances l_j^e.
+    strains : numpy.ndarray, shape (n-1,)
+        ε_j^e = (d_j - l_j0)/l_j0 of the attachment-point distance d_j.
+    tensions : numpy.ndarray, shape (n-1,)
+        C_j ε_j^e (per m2 L_ref Ω²).
+    state : numpy.ndarray
+        The full state x of the equilibrium (χ = φ = γ = η = 0, l' = 0).
+    residual : float
+        Largest |l_j''| left by the solve, relative to the largest acceleration scale.
+    """
+
+    spin_rate: float
+    beta: float
+    theta: float
+    unstretched_lengths: np.ndarray
+    separations: np.ndarray
+    strains: np.ndarray
+    tensions: np.ndarray
+    state: np.ndarray
+    residual: float
+
+
+def _aligned_state(layout, separations, beta, spin_rate):
+    """State of the line at angle β spinning rigidly at β', satellites aligned (SX)."""
+    state = ca.SX.zeros(layout.n_states)
+    for i in range(layout.n_bodies):
+        state[layout.alpha(i)] = beta
+        state[layout.rate(layout.alpha(i))] = spin_rate
+    for j in range(layout.n_tethers):
+        state[layout.length(j)] = separations[j]
+        state[layout.beta(j)] = beta
+        state[layout.rate(layout.beta(j))] = spin_rate
+    return state
+
+
+def steady_spin(
+    system: SystemParameters,
+    *,
+    spin_rate: float,
+    unstretched_lengths: float | Sequence[float],
+    beta: float = 0.0,
+    theta: float = 0.0,
+) -> Equilibrium:
+    """Solve the model's equations for the equilibrium separations of a spinning line.
+
+    Parameters
+    ----------
+    system : SystemParameters
+        The array (its default attachment points are used).
+    spin_rate : float
+        β_e' [rad per rad of true anomaly].
+    unstretched_lengths : float or sequence of float
+        l_j0 of every tether (one value for all, or one per tether).
+    beta : float
+        β_e [rad]; 0 is the local vertical.
+    theta : float
+        True anomaly [rad] (the gravity gradient and the orbital rate depend on it for
+        e > 0).
+
+    Raises
+    ------
+    EquilibriumError
+        If the solve does not converge or the solution is not taut (the centrifugal and
+        gravity-gradient load exceeds what the tether stiffness can hold, the paper's
+        conditions (5)-(6), or the load compresses the line).
+    """
+    model = build_model(system.n_bodies)
+    layout = model.layout
+    lengths = np.broadcast_to(np.asarray(unstretched_lengths, dtype=float), (system.n_tethers,))
+    if not np.all(lengths > 0):
+        raise EquilibriumError(f"unstretched_lengths = {lengths.tolist()}: must be positive")
+    inputs = Inputs(
+        lengths=tuple(ConstantLength(length=float(v)) for v in lengths),
+        offsets=FixedOffsets(attachments=system.attachment_array),
+    )
+    u = inputs.evaluate(theta, np.zeros(layout.n_states))
+    p = system.vector()
+
+    # Unknowns: the separations l and every acceleration except l'' (which is zero).
+    nq = layout.n_coordinates
+    length_rows = [layout.length(j) for j in range(layout.n_tethers)]
+    free_rows = [k for k in range(nq) if k not in length_rows]
+    separations = ca.SX.sym("l", layout.n_tethers)
+    free_accelerations = ca.SX.sym("ddq", len(free_rows))
+    accelerations = ca.SX.zeros(nq)
+    for k, row in enumerate(free_rows):
+        accelerations[row] = free_accelerations[k]
+    state = _aligned_state(layout, separations, beta, spin_rate)
+    unknowns = ca.vertcat(separations, free_accelerations)
+    residual = model.residual(theta, state, u, p, accelerations)
+    equations = ca.Function("equations", [unknowns], [residual, ca.jacobian(residual, unknowns)])
+    state_of = ca.Function("state", [separations], [state])
+
+    def fun(values):
+        r, jac = equations(values)
+        return np.asarray(r).ravel(), np.asarray(jac)
+
+    # Any taut start works: on the taut branch the separations enter linearly.
+    guess = np.concatenate((lengths * (1 + 1e-3) + system.offset_lengths, np.zeros(len(free_rows))))
+    solution = scipy.optimize.root(fun, guess, jac=True, method="hybr", options={"xtol": 1e-15})
+    values = solution.x
+    x = np.asarray(state_of(values[: layout.n_tethers])).ravel()
+    outputs = model.evaluate_outputs(theta, x, u, p)
+    scale = max(float(np.max(np.abs(outputs["tension"]))), 1.0)
+    residual_norm = float(np.max(np.abs(fun(values)[0]))) / scale
+    # hybr may report "not making progress" once it sits at round-off: judge the residual.
+    if residual_norm > 1e-9:
+        raise EquilibriumError(
+            f"steady-spin equilibrium at spin_rate = {spin_rate!r}, beta = {beta!r} did not "
+            f"converge ({solution.message.strip()}; relative residual {residual_norm:.2e})"
+        )
+    strains = np.atleast_1d(outputs["strain"])
+    for j, strain in enumerate(strains, start=1):
+        if not strain > 0:
+            raise EquilibriumError(
+                f"tether {j} cannot be taut in steady spin at spin_rate = {spin_rate!r}, "
+                f"beta = {beta!r} with l0 = {lengths[j - 1]!r}: the equilibrium strain would be "
+                f"{strain:.3e} (the load exceeds the stiffness C, the paper's eqs. 5-6, or "
+                "compresses the line)"
+            )
+    return Equilibrium(
+        spin_rate=float(spin_rate),
+        beta=float(beta),
+        theta=float(theta),
+        unstretched_lengths=lengths.copy(),
+        separations=values[: layout.n_tethers].copy(),
+        strains=strains.copy(),
+        tensions=np.atleast_1d(outputs["tension"]).copy(),
+        state=x,
+        residual=residual_norm,
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class AttitudeRates:
+    """Small initial rates that excite the attitude and out-of-plane motion.
+
+    The paper's runs use χ' = φ' = γ' = η' = 0.001 (rad per rad of θ).
+    """
+
+    chi: float = 0.001
+    phi: float = 0.001
+    gamma: float = 0.001
+    eta: float = 0.001
+
+
+def initial_state(
+    system: SystemParameters,
+    *,
+    spin_rate: float,
+    unstretched_lengths: float | Sequence[float],
+    rates: AttitudeRates = AttitudeRates(),
+    separation_rates: float | Sequence[float] = 0.0,
+    theta: float = 0.0,
+) -> np.ndarray:
+    """The paper's initial state: an equilibrium line on the local vertical, slightly excited.
+
+    Each l_j is at its steady-spin equilibrium (:func:`steady_spin` at β = 0), the line
+    spins at β0', every satellite is aligned with its tether (χ = φ = γ = η = 0) and the
+    rates χ', φ', γ', η' of ``rates`` are added. ``separation_rates`` sets l_j'(θ0):
+    zero for a line at rest in length, or the commanded deployment rate l_j0'(θ0) at the
+    start of a deployment (see NOTES on the sine law's initial rate).
+
+    Returns
+    -------
+    numpy.ndarray
+        The state x = (q, q') of :class:`tssopt.model.Layout`.
+    """
+    equilibrium = steady_spin(
+        system, spin_rate=spin_rate, unstretched_lengths=unstretched_lengths, theta=theta
+    )
+    layout = build_model(system.n_bodies).layout
+    x = equilibrium.state.copy()
+    separation = np.broadcast_to(np.asarray(separation_rates, dtype=float), (system.n_tethers,))
+    for i in range(system.n_bodies):
+        x[layout.rate(layout.alpha(i))] = spin_rate + rates.chi
+        x[layout.rate(layout.phi(i))] = rates.phi
+        x[layout.rate(layout.gamma(i))] = rates.gamma
+    for j in range(system.n_tethers):
+        x[layout.rate(layout.eta(j))] = rates.eta
+        x[layout.rate(layout.length(j))] = separation[j]
+    return x

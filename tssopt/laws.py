@@ -1,0 +1,299 @@
+"""Input laws: what drives the model's inputs u (unstretched lengths, offsets, tension force).
+
+An :class:`Inputs` combines one length law per tether, an offset law and a tension law
+into the model input ``u(θ, x)`` as a CasADi expression, so that the same law goes into
+IDAS and into collocation. Every law keeps its numbers (lengths, gains) as symbolic
+parameters: a simulator built for one law structure is reused for other values.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Hashable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import casadi as ca
+import numpy as np
+
+from tssopt.model import Layout
+
+__all__ = [
+    "ConstantLength",
+    "FixedOffsets",
+    "Inputs",
+    "LengthLaw",
+    "NoTension",
+    "OffsetLaw",
+    "SineLaw",
+    "TensionLaw",
+]
+
+TWO_PI = 2.0 * math.pi
+
+
+class LengthLaw(Protocol):
+    """Unstretched length of one tether as a function of the true anomaly."""
+
+    def parameter_values(self) -> np.ndarray:
+        """The law's numbers, in the order :meth:`expression` reads them."""
+
+    def structure(self) -> Hashable:
+        """What, beyond the parameter values, distinguishes one law from another."""
+
+    def expression(self, theta, params) -> tuple:
+        """``(l0, dl0)``: the length and its θ-rate as CasADi expressions of θ."""
+
+
+class OffsetLaw(Protocol):
+    """Body-frame attachment points of every tether end."""
+
+    def parameter_values(self) -> np.ndarray: ...
+
+    def structure(self) -> Hashable: ...
+
+    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
+        """Per tether j, ``(near, far)``: (3,) vectors on satellites j and j+1."""
+
+
+class TensionLaw(Protocol):
+    """Generalised force Q_l on each separation l_j (tension control)."""
+
+    def parameter_values(self) -> np.ndarray: ...
+
+    def structure(self) -> Hashable: ...
+
+    def expression(self, layout: Layout, theta, x, lengths, params) -> list:
+        """Per tether j, Q_l_j; ``lengths`` holds the (l0, dl0) of each tether."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConstantLength:
+    """A tether of fixed unstretched length ``length`` (l_j0, nondimensional)."""
+
+    length: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.length) and self.length > 0):
+            raise ValueError(f"length = {self.length!r}: an unstretched length must be positive")
+
+    def parameter_values(self) -> np.ndarray:
+        return np.array([self.length])
+
+    def structure(self) -> Hashable:
+        return ()
+
+    def expression(self, theta, params) -> tuple:
+        return params[0], 0 * theta
+
+
+@dataclass(frozen=True, kw_only=True)
+class SineLaw:
+    """The paper's deployment/retrieval law, eq. (2).
+
+    ``l0 = l_s + (l_f - l_s) sin[(θ - θ_0) / 4τ]`` for ``0 <= θ - θ_0 < 2πτ``,
+    ``l0 = l_f`` after it and ``l0 = l_s`` before it, with the rate
+    ``l0' = [(l_f - l_s)/4τ] cos[(θ - θ_0)/4τ]`` inside the window and zero outside.
+    The rate jumps from 0 to ``(l_f - l_s)/4τ`` at θ_0 (the law starts at full speed
+    and ends at rest).
+
+    Parameters
+    ----------
+    start_length, final_length : float
+        l_s and l_f (nondimensional).
+    duration : float
+        τ, in orbits (2π rad of θ each).
+    start : float
+        θ_0, in orbits.
+    """
+
+    start_length: float
+    final_length: float
+    duration: float
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("start_length", "final_length"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: an unstretched length must be positive")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"duration = {self.duration!r} orbits: must be positive")
+        if self.final_length == self.start_length:
+            raise ValueError(
+                f"final_length = start_length = {self.start_length!r}: a sine law must change "
+                "the length (use a constant length instead)"
+            )
+        if not math.isfinite(self.start):
+            raise ValueError(f"start = {self.start!r} orbits: must be finite")
+
+    def parameter_values(self) -> np.ndarray:
+        return np.array([self.start_length, self.final_length, self.duration, self.start])
+
+    def structure(self) -> Hashable:
+        return ()
+
+    def expression(self, theta, params) -> tuple:
+        start_length, final_length, duration, start = (params[k] for k in range(4))
+        elapsed = theta - TWO_PI * start
+        phase = elapsed / (4 * duration)
+        change = final_length - start_length
+        inside = ca.logic_and(elapsed >= 0, elapsed < TWO_PI * duration)
+        before = elapsed < 0
+        length = ca.if_else(
+            inside,
+            start_length + change * ca.sin(phase),
+            ca.if_else(before, start_length, final_length),
+        )
+        rate = ca.if_else(inside, change / (4 * duration) * ca.cos(phase), 0)
+        return length, rate
+
+
+@dataclass(frozen=True, kw_only=True)
+class FixedOffsets:
+    """Attachment points fixed in the body frames (no offset control).
+
+    Parameters
+    ----------
+    attachments : array-like, shape (n-1, 2, 3)
+        As :attr:`tssopt.params.SystemParameters.attachment_array`.
+    """
+
+    attachments: np.ndarray = field(repr=False)
+
+    def __post_init__(self) -> None:
+        points = np.array(self.attachments, dtype=float)
+        if points.ndim != 3 or points.shape[1:] != (2, 3):
+            raise ValueError(f"attachments: expected shape (n-1, 2, 3), got {points.shape}")
+        points.setflags(write=False)
+        object.__setattr__(self, "attachments", points)
+
+    def parameter_values(self) -> np.ndarray:
+        return self.attachments.reshape(-1)
+
+    def structure(self) -> Hashable:
+        return self.attachments.shape
+
+    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
+        return [
+            (params[6 * j : 6 * j + 3], params[6 * j + 3 : 6 * j + 6])
+            for j in range(layout.n_tethers)
+        ]
+
+
+@dataclass(frozen=True)
+class NoTension:
+    """No tension control: Q_l = 0."""
+
+    def parameter_values(self) -> np.ndarray:
+        return np.zeros(0)
+
+    def structure(self) -> Hashable:
+        return ()
+
+    def expression(self, layout: Layout, theta, x, lengths, params) -> list:
+        return [0 * theta for _ in range(layout.n_tethers)]
+
+
+def _split(values: ca.SX, sizes: list[int]) -> list:
+    parts, start = [], 0
+    for size in sizes:
+        parts.append(values[start : start + size])
+        start += size
+    return parts
+
+
+@dataclass(frozen=True, kw_only=True)
+class Inputs:
+    """The model input u(θ, x): one length law per tether, an offset law, a tension law.
+
+    Parameters
+    ----------
+    lengths : tuple of LengthLaw
+        One per tether.
+    offsets : OffsetLaw
+        Attachment points (fixed, or moved by feedback).
+    tension : TensionLaw
+        Generalised force on l_j (default: none).
+    """
+
+    lengths: tuple
+    offsets: OffsetLaw
+    tension: TensionLaw = NoTension()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "lengths", tuple(self.lengths))
+        if not self.lengths:
+            raise ValueError("lengths: need one length law per tether")
+
+    @property
+    def n_tethers(self) -> int:
+        return len(self.lengths)
+
+    def _components(self) -> list:
+        return [*self.lengths, self.offsets, self.tension]
+
+    def structure(self) -> Hashable:
+        """A hashable key: equal keys give the same expression for any parameter values."""
+        return tuple((type(c).__name__, c.structure()) for c in self._components())
+
+    def parameter_values(self) -> np.ndarray:
+        """All law parameters, concatenated in component order."""
+        return np.concatenate([c.parameter_values() for c in self._components()])
+
+    def _sizes(self) -> list[int]:
+        return [len(c.parameter_values()) for c in self._components()]
+
+    def expression(self, layout: Layout, theta, x, params):
+        """The input vector u as a CasADi expression of θ, x and the law parameters."""
+        if layout.n_tethers != self.n_tethers:
+            raise ValueError(
+                f"inputs have {self.n_tethers} length laws for a model with "
+                f"{layout.n_tethers} tethers"
+            )
+        parts = _split(params, self._sizes())
+        lengths = [
+            law.expression(theta, part) for law, part in zip(self.lengths, parts, strict=False)
+        ]
+        offsets = self.offsets.expression(layout, theta, x, parts[-2])
+        forces = self.tension.expression(layout, theta, x, lengths, parts[-1])
+        entries = []
+        for j in range(layout.n_tethers):
+            l0, dl0 = lengths[j]
+            near, far = offsets[j]
+            entries += [l0, dl0, near, far, forces[j]]
+        return ca.vertcat(*entries)
+
+    def evaluate(self, theta: float, x: np.ndarray) -> np.ndarray:
+        """Numeric u at one θ and state."""
+        function = self.function(Layout(_n_bodies_of(len(x))))
+        return np.asarray(function(theta, x, self.parameter_values())).ravel()
+
+    def commanded_lengths(self, theta: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(l0, l0')`` of every tether at θ (length laws depend on θ only)."""
+        layout = Layout(self.n_tethers + 1)
+        u = self.evaluate(theta, np.zeros(layout.n_states))
+        lengths = [u[layout.input_index(j, "l0")] for j in range(self.n_tethers)]
+        rates = [u[layout.input_index(j, "dl0")] for j in range(self.n_tethers)]
+        return np.array(lengths), np.array(rates)
+
+    def function(self, layout: Layout) -> ca.Function:
+        """``u(θ, x, law parameters)`` as a CasADi Function (cached per structure)."""
+        key = (layout.n_bodies, self.structure())
+        function = _INPUT_FUNCTIONS.get(key)
+        if function is None:
+            theta = ca.SX.sym("theta")
+            x = ca.SX.sym("x", layout.n_states)
+            params = ca.SX.sym("law", len(self.parameter_values()))
+            u = self.expression(layout, theta, x, params)
+            function = ca.Function("inputs", [theta, x, params], [u], ["theta", "x", "law"], ["u"])
+            _INPUT_FUNCTIONS[key] = function
+        return function
+
+
+def _n_bodies_of(n_states: int) -> int:
+    """n from the state length 2 (3n + 3(n - 1)) = 12 n - 6."""
+    return (n_states + 6) // 12
+
+
+_INPUT_FUNCTIONS: dict = {}
