@@ -1,0 +1,52 @@
+"""tssopt: dynamics and optimal deployment of rotating linear-array tethered satellite systems.
+
+The science is Kumar & Yasaka, "Dynamics of Rotating Linear Array Tethered Satellite
+System", Journal of Spacecraft and Rockets 42 (2005). The model is nondimensional, with
+the true anomaly θ as the independent variable (see :mod:`tssopt.params`).
+"""
+
+from tssopt.equilibrium import (
+    AttitudeRates,
+    Equilibrium,
+    EquilibriumError,
+    initial_state,
+    steady_spin,
+)
+from tssopt.laws import ConstantLength, FixedOffsets, Inputs, NoTension, SineLaw
+from tssopt.model import Layout, TetherArrayModel, build_model
+from tssopt.params import (
+    PhysicalParameters,
+    ReferenceScales,
+    SystemParameters,
+    default_attachments,
+    table1_physical,
+)
+from tssopt.simulate import IntegratorOptions, simulate
+from tssopt.trajectory import Trajectory
+
+__version__ = "0.1.0.dev0"
+
+__all__ = [
+    "AttitudeRates",
+    "ConstantLength",
+    "Equilibrium",
+    "EquilibriumError",
+    "FixedOffsets",
+    "Inputs",
+    "IntegratorOptions",
+    "Layout",
+    "NoTension",
+    "PhysicalParameters",
+    "ReferenceScales",
+    "SineLaw",
+    "SystemParameters",
+    "TetherArrayModel",
+    "Trajectory",
+    "__version__",
+    "build_model",
+    "default_attachments",
+    "initial_state",
+    "simulate",
+    "steady_spin",
+    "table1_physical",
+]

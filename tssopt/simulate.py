@@ -1,0 +1,420 @@
+"""Simulation of the tethered array with IDAS (SUNDIALS, through CasADi).
+
+The equations ``M(q, θ) q'' = F(q, q', θ, u)`` are integrated as a semi-explicit
+index-1 DAE: the state x = (q, q') is differential, the accelerations z = q'' are
+algebraic, ``x' = (q', z)`` and ``0 = M z - F``. IDAS then never needs M⁻¹: its Newton
+iteration solves the sparse system that contains M. The alternative, an explicit ODE
+``x' = (q', M⁻¹F)`` with a numeric linear solve inside the right-hand side, is kept as
+``method="idas-ode"`` (and ``"cvodes"``) for comparison; ``benchmarks/`` measures both.
+
+The accelerations are excluded from IDAS's error test (``suppress_algebraic``): they
+carry the tether's axial stiffness C (1e8 in the paper's units), so their round-off
+floor is about 1e-8, and an error test on them forces needlessly small steps. Their
+absolute tolerance (``algebraic_atol``, default 1e-4) then only enters the Newton
+convergence test and IDAS's consistent-initial-condition solve, which both fail at
+round-off with the states' tolerance: measured on Fig. 2a, it halves the run time at
+rtol = 1e-10 with no change in the global error (see ``benchmarks/``).
+
+The unilateral tether (no force when slack) makes the right-hand side continuous with
+a kink in its derivative where a tether goes slack or taut; IDAS steps across the kink
+under its error control, which the tests check against a closed-form free flight
+(Hill-Clohessy-Wiltshire) and an event-located reference. No event detection is used
+(CasADi 3.8's is experimental).
+
+The run is split into segments (one IDAS call each, restarted from the last state) so
+that long runs show progress and a failure keeps what was computed before it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from tssopt.laws import Inputs
+from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
+from tssopt.params import SystemParameters
+from tssopt.trajectory import Trajectory
+
+__all__ = ["METHODS", "IntegratorOptions", "Progress", "simulate"]
+
+TWO_PI = 2.0 * math.pi
+
+METHODS = ("idas-dae", "idas-ode", "cvodes")
+"""Integration methods: the DAE form in IDAS (default), or the explicit ODE form in IDAS
+or CVODES (BDF with Newton)."""
+
+_FAILURE_CAUSES = {
+    "TOO_MUCH_WORK": "the step count reached max_num_steps before the next sample",
+    "ERR_FAIL": "the error test failed repeatedly: the step size collapsed",
+    "CONV_FAIL": "the Newton iteration failed repeatedly to converge: the step size collapsed",
+    "LSETUP_FAIL": "the linear solver setup failed (singular mass matrix?)",
+    "LSOLVE_FAIL": "the linear solve failed (singular mass matrix?)",
+    "RES_FAIL": "the residual evaluation failed (NaN or inf in the model)",
+    "RHSFUNC_FAIL": "the right-hand side evaluation failed (NaN or inf in the model)",
+    "REP_RES_ERR": "repeated recoverable residual errors",
+    "CONSTR_FAIL": "a constraint could not be satisfied",
+    "TOO_MUCH_ACC": "the requested accuracy is below machine precision",
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class IntegratorOptions:
+    """Options of :func:`simulate`.
+
+    Parameters
+    ----------
+    rtol, atol : float
+        Relative and absolute local error tolerances of IDAS/CVODES.
+    method : str
+        One of :data:`METHODS`.
+    max_num_steps : int
+        Most internal steps between two samples.
+    max_step_size : float
+        Largest step in θ [rad]; 0 leaves it to the error control.
+    max_order : int
+        Highest BDF order (1-5).
+    segments : int
+        Number of IDAS calls the run is split into (progress and partial results).
+    algebraic_atol : float
+        Absolute tolerance of the accelerations q'' in the DAE form (excluded from the
+        error test; used by the Newton and initial-condition solves only).
+    """
+
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    method: str = "idas-dae"
+    max_num_steps: int = 500_000
+    max_step_size: float = 0.0
+    max_order: int = 5
+    segments: int = 16
+    algebraic_atol: float = 1e-4
+
+    def __post_init__(self) -> None:
+        for name in ("rtol", "atol", "algebraic_atol"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0 < value < 1):
+                raise ValueError(f"{name} = {value!r}: must lie in (0, 1)")
+        if self.method not in METHODS:
+            raise ValueError(f"method = {self.method!r}: must be one of {', '.join(METHODS)}")
+        if not (isinstance(self.max_num_steps, int) and self.max_num_steps > 0):
+            raise ValueError(f"max_num_steps = {self.max_num_steps!r}: must be a positive integer")
+        if not (math.isfinite(self.max_step_size) and self.max_step_size >= 0):
+            raise ValueError(f"max_step_size = {self.max_step_size!r}: must be >= 0")
+        if self.max_order not in (1, 2, 3, 4, 5):
+            raise ValueError(f"max_order = {self.max_order!r}: must be an integer in 1..5")
+        if not (isinstance(self.segments, int) and self.segments >= 1):
+            raise ValueError(f"segments = {self.segments!r}: must be a positive integer")
+
+    def plugin_options(self, n_states: int, n_algebraic: int, initial_rates=None) -> dict:
+        """Options for ``casadi.integrator`` of a DAE with these sizes.
+
+        With ``initial_rates`` (x' at the start) IDAS starts from them instead of
+        computing consistent initial conditions itself (IDACalcIC).
+        """
+        options = {
+            "reltol": self.rtol,
+            "abstol": self.atol,
+            "max_num_steps": self.max_num_steps,
+            "max_multistep_order": self.max_order,
+        }
+        if self.max_step_size > 0:
+            options["max_step_size"] = self.max_step_size
+        if self.method.startswith("idas"):
+            if initial_rates is None:
+                options["calc_ic"] = True
+            else:
+                options.update(calc_ic=False, init_xdot=[float(v) for v in initial_rates])
+        if self.method == "idas-dae":
+            options.update(
+                suppress_algebraic=True,
+                abstolv=[self.atol] * n_states + [self.algebraic_atol] * n_algebraic,
+            )
+        return options
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What a progress callback receives after each segment."""
+
+    theta: float
+    theta_end: float
+    elapsed: float
+    steps: int
+
+    @property
+    def fraction(self) -> float:
+        return self.theta / self.theta_end if self.theta_end else 1.0
+
+
+def _dae(model: TetherArrayModel, inputs: Inputs, method: str) -> dict:
+    """The DAE in the segment's own time s = θ - θ_start, θ_start a parameter."""
+    layout = model.layout
+    nq = layout.n_coordinates
+    s = ca.SX.sym("s")
+    x = ca.SX.sym("x", layout.n_states)
+    z = ca.SX.sym("z", nq)
+    system_p = ca.SX.sym("p", layout.n_parameters)
+    law_p = ca.SX.sym("law", len(inputs.parameter_values()))
+    theta_start = ca.SX.sym("theta_start")
+    theta = theta_start + s
+    u = inputs.expression(layout, theta, x, law_p)
+    parameters = ca.vertcat(system_p, law_p, theta_start)
+    if method == "idas-dae":
+        return {
+            "t": s,
+            "x": x,
+            "z": z,
+            "p": parameters,
+            "ode": ca.vertcat(x[nq:], z),
+            "alg": model.residual(theta, x, u, system_p, z),
+        }
+    # Explicit form: an MX graph around the numeric linear solve of M q'' = F.
+    input_function = ca.Function("u", [s, x, parameters], [u])
+    s_mx = ca.MX.sym("s")
+    x_mx = ca.MX.sym("x", layout.n_states)
+    p_mx = ca.MX.sym("p", parameters.shape[0])
+    theta_mx = p_mx[-1] + s_mx
+    ddq = model.accelerations(
+        theta_mx, x_mx, input_function(s_mx, x_mx, p_mx), p_mx[: layout.n_parameters]
+    )
+    return {"t": s_mx, "x": x_mx, "p": p_mx, "ode": ca.vertcat(x_mx[nq:], ddq)}
+
+
+_INTEGRATORS: dict = {}
+_MAX_CACHED = 64
+
+
+def _integrator(model, inputs, grid: tuple, options: IntegratorOptions, initial_rates=None):
+    """The integrator for a segment grid; cached unless it is bound to ``initial_rates``."""
+    key = (model.n_bodies, inputs.structure(), grid, options)
+    integrator = _INTEGRATORS.get(key) if initial_rates is None else None
+    if integrator is None:
+        plugin = "cvodes" if options.method == "cvodes" else "idas"
+        layout = model.layout
+        n_algebraic = layout.n_coordinates if options.method == "idas-dae" else 0
+        integrator = ca.integrator(
+            "tether_array",
+            plugin,
+            _dae(model, inputs, options.method),
+            0.0,
+            list(grid),
+            options.plugin_options(layout.n_states, n_algebraic, initial_rates),
+        )
+        if initial_rates is None:
+            if len(_INTEGRATORS) >= _MAX_CACHED:
+                _INTEGRATORS.pop(next(iter(_INTEGRATORS)))
+            _INTEGRATORS[key] = integrator
+    return integrator
+
+
+def _segments(n_samples: int, segments: int) -> list[tuple[int, int]]:
+    """Sample-index ranges [a, b] of each IDAS call (shared ends)."""
+    intervals = n_samples - 1
+    count = max(1, min(segments, intervals))
+    size = math.ceil(intervals / count)
+    bounds = [*range(0, intervals, size), intervals]
+    return list(itertools.pairwise(bounds))
+
+
+def _failure_cause(error: Exception) -> str:
+    text = str(error)
+    match = re.search(r"(?:IDA|CV)_([A-Z_]+)", text)
+    flag = match.group(1) if match else ""
+    if flag in _FAILURE_CAUSES:
+        return _FAILURE_CAUSES[flag]
+    lines = text.strip().splitlines()
+    return lines[-1] if lines else "unknown integrator error"
+
+
+_STAT_KEYS = ("nsteps", "nfevals", "nlinsetups", "netfails", "nncfails", "nniters")
+
+
+@dataclass
+class _Run:
+    """Accumulates the samples of a run, segment after segment."""
+
+    model: TetherArrayModel
+    inputs: Inputs
+    options: IntegratorOptions
+    theta: np.ndarray
+    p: np.ndarray
+    law: np.ndarray
+    states: list = field(default_factory=list)
+    accelerations: list = field(default_factory=list)
+    totals: dict = field(default_factory=lambda: dict.fromkeys(_STAT_KEYS, 0))
+    build_time: float = 0.0
+
+    def advance(self, a: int, b: int) -> str | None:
+        """Integrate samples a..b from the last stored state; the failure cause, or None.
+
+        If one IDAS call over the whole segment fails, the segment is redone sample by
+        sample so that everything up to the failure is kept.
+        """
+        try:
+            self._call(a, b)
+        except RuntimeError as error:
+            if b - a == 1:
+                return _failure_cause(error)
+            for k in range(a, b):
+                try:
+                    self._call(k, k + 1)
+                except RuntimeError as error_k:
+                    return _failure_cause(error_k)
+        return None
+
+    def _call(self, a: int, b: int) -> None:
+        x_start, z_start = self.states[-1], self.accelerations[-1]
+        grid = tuple(float(v) for v in np.round(self.theta[a + 1 : b + 1] - self.theta[a], 12))
+        parameters = np.concatenate((self.p, self.law, [self.theta[a]]))
+        dae_form = self.options.method == "idas-dae"
+        z0 = z_start if dae_form else []
+        started = time.perf_counter()
+        integrator = _integrator(self.model, self.inputs, grid, self.options)
+        self.build_time += time.perf_counter() - started
+        try:
+            solution = integrator(x0=x_start, z0=z0, p=parameters)
+        except RuntimeError as error:
+            if "CalcIC" not in str(error):
+                raise
+            # IDACalcIC can stall at round-off on stiff tethers; x' = (q', q'') is known
+            # exactly, so start from it with an integrator bound to this state.
+            nq = self.model.layout.n_coordinates
+            rates = np.concatenate((x_start[nq:], z_start))
+            started = time.perf_counter()
+            integrator = _integrator(self.model, self.inputs, grid, self.options, rates)
+            self.build_time += time.perf_counter() - started
+            solution = integrator(x0=x_start, z0=z0, p=parameters)
+        stats = integrator.stats()
+        for key in _STAT_KEYS:
+            self.totals[key] += stats.get(key, 0)
+        states = np.asarray(solution["xf"]).T
+        if dae_form:
+            accelerations = np.asarray(solution["zf"]).T
+        else:
+            accelerations = [
+                self.accelerations_at(self.theta[k], x)
+                for k, x in zip(range(a + 1, b + 1), states, strict=True)
+            ]
+        self.states.extend(states)
+        self.accelerations.extend(accelerations)
+
+    def accelerations_at(self, theta: float, x: np.ndarray) -> np.ndarray:
+        u = self.inputs.function(self.model.layout)(theta, x, self.law)
+        return np.asarray(self.model.accelerations(theta, x, u, self.p)).ravel()
+
+
+def simulate(
+    system: SystemParameters,
+    x0: Sequence[float],
+    theta: Sequence[float],
+    *,
+    inputs: Inputs,
+    options: IntegratorOptions = IntegratorOptions(),
+    progress: Callable[[Progress], None] | None = None,
+) -> Trajectory:
+    """Integrate the model from ``x0`` over the samples ``theta``.
+
+    Parameters
+    ----------
+    system : SystemParameters
+        The array.
+    x0 : sequence of float
+        Initial state (q, q') at ``theta[0]`` (see :func:`tssopt.equilibrium.initial_state`).
+    theta : sequence of float
+        Strictly increasing true anomalies [rad] at which to report the solution;
+        ``theta[0]`` is the initial time.
+    inputs : Inputs
+        The input laws u(θ, x).
+    options : IntegratorOptions
+        Tolerances and method.
+    progress : callable, optional
+        Called with a :class:`Progress` after each segment.
+
+    Returns
+    -------
+    Trajectory
+        ``status == "failed"`` if the integrator stopped early; the arrays then hold the
+        samples computed before the failure and ``message`` says where and why.
+    """
+    model = build_model(system.n_bodies)
+    layout = model.layout
+    theta = np.asarray(theta, dtype=float)
+    x0 = np.asarray(x0, dtype=float)
+    if theta.ndim != 1 or theta.size < 2 or not np.all(np.diff(theta) > 0):
+        raise ValueError("theta: need at least two strictly increasing sample times")
+    if x0.shape != (layout.n_states,):
+        raise ValueError(
+            f"x0: expected {layout.n_states} states for {system.n_bodies} satellites, "
+            f"got shape {x0.shape}"
+        )
+    if inputs.n_tethers != system.n_tethers:
+        raise ValueError(f"inputs: {inputs.n_tethers} length laws for {system.n_tethers} tethers")
+    started = time.perf_counter()
+    run = _Run(model, inputs, options, theta, system.vector(), inputs.parameter_values())
+    run.states.append(x0)
+    run.accelerations.append(run.accelerations_at(theta[0], x0))
+
+    status = "success"
+    end = theta[-1]
+    message = f"reached θ = {end:.6g} rad ({end / TWO_PI:.6g} orbits)"
+    for a, b in _segments(theta.size, options.segments):
+        cause = run.advance(a, b)
+        if cause is not None:
+            reached = len(run.states) - 1
+            status = "failed"
+            message = (
+                f"integration failed between θ = {theta[reached]:.6g} and "
+                f"{theta[reached + 1]:.6g} rad ({theta[reached] / TWO_PI:.6g} to "
+                f"{theta[reached + 1] / TWO_PI:.6g} orbits): {cause}"
+            )
+            break
+        if progress is not None:
+            elapsed = time.perf_counter() - started
+            progress(Progress(theta[b], end, elapsed, run.totals["nsteps"]))
+
+    count = len(run.states)
+    states = np.vstack(run.states)
+    thetas = theta[:count]
+    law_map = inputs.function(layout).map(count)
+    u = np.asarray(law_map(thetas[None, :], states.T, run.law)).T
+    wall = time.perf_counter() - started
+    return Trajectory(
+        system=system,
+        layout=layout,
+        theta=thetas,
+        states=states,
+        accelerations=np.vstack(run.accelerations),
+        inputs=u,
+        outputs=_outputs(model, thetas, states, u, run.p),
+        status=status,
+        message=message,
+        stats={
+            **run.totals,
+            "wall_time": wall,
+            "build_time": run.build_time,
+            "method": options.method,
+            "rtol": options.rtol,
+            "atol": options.atol,
+        },
+    )
+
+
+def _outputs(model, theta, states, u, p) -> dict:
+    values = model.outputs.map(theta.size)(theta[None, :], states.T, u.T, p)
+    outputs = {}
+    for name, value in zip(OUTPUT_NAMES, values, strict=True):
+        array = np.asarray(value, dtype=float)
+        if name == "positions":
+            # map puts the (3, n) blocks side by side: (3, n N) -> (N, 3, n)
+            array = array.reshape(3, theta.size, model.n_bodies, order="F").transpose(1, 0, 2)
+        else:
+            array = array.T
+        outputs[name] = array
+    return outputs

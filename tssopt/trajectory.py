@@ -1,0 +1,123 @@
+"""The result of a simulation: samples of the state, inputs and outputs on a θ grid."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tssopt.model import Layout
+from tssopt.params import SystemParameters
+
+__all__ = ["Trajectory"]
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Trajectory:
+    """Sampled solution of the model.
+
+    Attributes
+    ----------
+    system : SystemParameters
+        The simulated array.
+    layout : Layout
+        Names and indices of states and inputs.
+    theta : numpy.ndarray, shape (N,)
+        True anomaly of each sample [rad], 0 at perigee.
+    states : numpy.ndarray, shape (N, n_states)
+        x = (q, q') at each sample.
+    accelerations : numpy.ndarray, shape (N, n_coordinates)
+        q'' at each sample.
+    inputs : numpy.ndarray, shape (N, n_inputs)
+        The model input u (lengths, offsets, tension force) at each sample.
+    outputs : dict of str to numpy.ndarray
+        The model outputs (see :class:`tssopt.model.TetherArrayModel`), first axis N.
+    status : str
+        ``"success"``, or ``"failed"`` when the integrator stopped early (the arrays then
+        end at the last sample reached).
+    message : str
+        Human-readable account of the run (the failure cause and where).
+    stats : dict
+        Integrator statistics (steps, function evaluations, error-test and Newton
+        failures, wall times).
+    """
+
+    system: SystemParameters = field(repr=False)
+    layout: Layout
+    theta: np.ndarray = field(repr=False)
+    states: np.ndarray = field(repr=False)
+    accelerations: np.ndarray = field(repr=False)
+    inputs: np.ndarray = field(repr=False)
+    outputs: dict = field(repr=False)
+    status: str
+    message: str
+    stats: dict = field(repr=False)
+
+    @property
+    def success(self) -> bool:
+        """True when the run reached its last requested sample."""
+        return self.status == "success"
+
+    @property
+    def orbits(self) -> np.ndarray:
+        """θ in orbits (θ / 2π)."""
+        return self.theta / (2.0 * math.pi)
+
+    @property
+    def final_state(self) -> np.ndarray:
+        """The state at the last sample."""
+        return self.states[-1]
+
+    def state(self, name: str) -> np.ndarray:
+        """One state by name, e.g. ``"beta_1"`` or ``"dl_1"``."""
+        return self.states[:, self.layout.state_index(name)]
+
+    def input(self, name: str) -> np.ndarray:
+        """One input by name, e.g. ``"l0_1"`` or ``"Q_l_1"``."""
+        try:
+            index = self.layout.input_names.index(name)
+        except ValueError:
+            raise KeyError(
+                f"unknown input {name!r}; the inputs are {', '.join(self.layout.input_names)}"
+            ) from None
+        return self.inputs[:, index]
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """One column per named quantity, in the order of ``trajectory.csv``.
+
+        ``theta, orbits``; per satellite i ``alpha_i phi_i gamma_i chi_i`` and their
+        θ-rates ``dalpha_i dphi_i dgamma_i dchi_i``; per tether j ``l_j beta_j eta_j
+        dl_j dbeta_j deta_j l0_j dl0_j strain_j tension_j``; then ``jacobi`` (only for
+        e = 0, where it is an integral of the motion) and ``h``, the inertial angular
+        momentum about the centre of mass along the orbit normal (per m2 L_ref² Ω).
+        Angles in radians.
+        """
+        layout = self.layout
+        columns: dict[str, np.ndarray] = {"theta": self.theta, "orbits": self.orbits}
+        chi = np.atleast_2d(self.outputs["chi"].T).T
+        for i in range(layout.n_bodies):
+            dchi = (
+                self.states[:, layout.rate(layout.alpha(i))]
+                - self.states[:, layout.rate(layout.beta(layout.chi_tether(i)))]
+            )
+            for name in ("alpha", "phi", "gamma"):
+                columns[f"{name}_{i + 1}"] = self.state(f"{name}_{i + 1}")
+            columns[f"chi_{i + 1}"] = chi[:, i]
+            for name in ("alpha", "phi", "gamma"):
+                columns[f"d{name}_{i + 1}"] = self.state(f"d{name}_{i + 1}")
+            columns[f"dchi_{i + 1}"] = dchi
+        strain = np.atleast_2d(self.outputs["strain"].T).T
+        tension = np.atleast_2d(self.outputs["tension"].T).T
+        for j in range(layout.n_tethers):
+            k = j + 1
+            for name in ("l", "beta", "eta", "dl", "dbeta", "deta"):
+                columns[f"{name}_{k}"] = self.state(f"{name}_{k}")
+            columns[f"l0_{k}"] = self.input(f"l0_{k}")
+            columns[f"dl0_{k}"] = self.input(f"dl0_{k}")
+            columns[f"strain_{k}"] = strain[:, j]
+            columns[f"tension_{k}"] = tension[:, j]
+        if self.system.eccentricity == 0.0:
+            columns["jacobi"] = np.ravel(self.outputs["jacobi"])
+        columns["h"] = self.outputs["angular_momentum"][:, 0]
+        return columns
