@@ -81,7 +81,7 @@ def test_reversing_the_satellites_gives_the_mirrored_motion():
     )
     mapped = np.array([reversed_state(x, n_bodies) for x in forward.states])
     scale = np.maximum(np.max(np.abs(mapped), axis=0), 1.0)
-    # Two runs of the same motion agree to the integration error (measured 1e-8 here).
+    # Two runs of the same motion agree to the integration error (measured 7e-8 here).
     assert np.max(np.abs(backward.states - mapped) / scale) < 1e-6
     np.testing.assert_allclose(
         backward.outputs["strain"][:, ::-1], forward.outputs["strain"], rtol=1e-6, atol=1e-12

@@ -27,9 +27,14 @@ that long runs show progress and a failure keeps what was computed before it.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import itertools
 import math
+import os
 import re
+import sys
+import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -42,7 +47,7 @@ from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
 from tssopt.params import SystemParameters
 from tssopt.trajectory import Trajectory
 
-__all__ = ["METHODS", "IntegratorOptions", "Progress", "simulate"]
+__all__ = ["METHODS", "IntegratorFailure", "IntegratorOptions", "Progress", "simulate"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -223,14 +228,47 @@ def _segments(n_samples: int, segments: int) -> list[tuple[int, int]]:
     return list(itertools.pairwise(bounds))
 
 
-def _failure_cause(error: Exception) -> str:
+class IntegratorFailure(RuntimeError):
+    """IDAS/CVODES gave up; ``cause`` says why and ``theta`` where (if it said)."""
+
+    def __init__(self, cause: str, theta: float | None):
+        super().__init__(cause)
+        self.cause = cause
+        self.theta = theta
+
+
+@contextlib.contextmanager
+def _stderr_to(buffer: list):
+    """Collect SUNDIALS' messages: CasADi writes them to sys.stderr or to descriptor 2."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    python_side = io.StringIO()
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), 2)
+        try:
+            with contextlib.redirect_stderr(python_side):
+                yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            buffer.append(sink.read().decode(errors="replace") + python_side.getvalue())
+
+
+def _failure(error: Exception, messages: str, theta_start: float) -> IntegratorFailure:
+    """Translate an integrator error and SUNDIALS' own message into cause and θ."""
     text = str(error)
     match = re.search(r"(?:IDA|CV)_([A-Z_]+)", text)
     flag = match.group(1) if match else ""
     if flag in _FAILURE_CAUSES:
-        return _FAILURE_CAUSES[flag]
-    lines = text.strip().splitlines()
-    return lines[-1] if lines else "unknown integrator error"
+        cause = _FAILURE_CAUSES[flag]
+    else:
+        lines = text.strip().splitlines()
+        cause = lines[-1] if lines else "unknown integrator error"
+    where = re.findall(r"t = ([-+0-9.eE]+)", messages)
+    # SUNDIALS reports the segment's own time s; θ = θ_start + s.
+    theta = theta_start + float(where[-1]) if where else None
+    return IntegratorFailure(cause, theta)
 
 
 _STAT_KEYS = ("nsteps", "nfevals", "nlinsetups", "netfails", "nncfails", "nniters")
@@ -247,30 +285,30 @@ class _Run:
     p: np.ndarray
     law: np.ndarray
     states: list = field(default_factory=list)
-    accelerations: list = field(default_factory=list)
     totals: dict = field(default_factory=lambda: dict.fromkeys(_STAT_KEYS, 0))
     build_time: float = 0.0
 
-    def advance(self, a: int, b: int) -> str | None:
-        """Integrate samples a..b from the last stored state; the failure cause, or None.
+    def advance(self, a: int, b: int) -> IntegratorFailure | None:
+        """Integrate samples a..b from the last stored state; the failure, or None.
 
         If one IDAS call over the whole segment fails, the segment is redone sample by
         sample so that everything up to the failure is kept.
         """
         try:
             self._call(a, b)
-        except RuntimeError as error:
+        except IntegratorFailure as failure:
             if b - a == 1:
-                return _failure_cause(error)
+                return failure
             for k in range(a, b):
                 try:
                     self._call(k, k + 1)
-                except RuntimeError as error_k:
-                    return _failure_cause(error_k)
+                except IntegratorFailure as failure_k:
+                    return failure_k
         return None
 
     def _call(self, a: int, b: int) -> None:
-        x_start, z_start = self.states[-1], self.accelerations[-1]
+        x_start = self.states[-1]
+        z_start = self.accelerations_at(self.theta[a], x_start)
         grid = tuple(float(v) for v in np.round(self.theta[a + 1 : b + 1] - self.theta[a], 12))
         parameters = np.concatenate((self.p, self.law, [self.theta[a]]))
         dae_form = self.options.method == "idas-dae"
@@ -278,11 +316,13 @@ class _Run:
         started = time.perf_counter()
         integrator = _integrator(self.model, self.inputs, grid, self.options)
         self.build_time += time.perf_counter() - started
+        messages: list[str] = []
         try:
-            solution = integrator(x0=x_start, z0=z0, p=parameters)
+            with _stderr_to(messages):
+                solution = integrator(x0=x_start, z0=z0, p=parameters)
         except RuntimeError as error:
             if "CalcIC" not in str(error):
-                raise
+                raise _failure(error, "".join(messages), self.theta[a]) from error
             # IDACalcIC can stall at round-off on stiff tethers; x' = (q', q'') is known
             # exactly, so start from it with an integrator bound to this state.
             nq = self.model.layout.n_coordinates
@@ -290,20 +330,15 @@ class _Run:
             started = time.perf_counter()
             integrator = _integrator(self.model, self.inputs, grid, self.options, rates)
             self.build_time += time.perf_counter() - started
-            solution = integrator(x0=x_start, z0=z0, p=parameters)
+            try:
+                with _stderr_to(messages):
+                    solution = integrator(x0=x_start, z0=z0, p=parameters)
+            except RuntimeError as error_again:
+                raise _failure(error_again, "".join(messages), self.theta[a]) from error_again
         stats = integrator.stats()
         for key in _STAT_KEYS:
             self.totals[key] += stats.get(key, 0)
-        states = np.asarray(solution["xf"]).T
-        if dae_form:
-            accelerations = np.asarray(solution["zf"]).T
-        else:
-            accelerations = [
-                self.accelerations_at(self.theta[k], x)
-                for k, x in zip(range(a + 1, b + 1), states, strict=True)
-            ]
-        self.states.extend(states)
-        self.accelerations.extend(accelerations)
+        self.states.extend(np.asarray(solution["xf"]).T)
 
     def accelerations_at(self, theta: float, x: np.ndarray) -> np.ndarray:
         u = self.inputs.function(self.model.layout)(theta, x, self.law)
@@ -359,20 +394,19 @@ def simulate(
     started = time.perf_counter()
     run = _Run(model, inputs, options, theta, system.vector(), inputs.parameter_values())
     run.states.append(x0)
-    run.accelerations.append(run.accelerations_at(theta[0], x0))
 
     status = "success"
     end = theta[-1]
     message = f"reached θ = {end:.6g} rad ({end / TWO_PI:.6g} orbits)"
     for a, b in _segments(theta.size, options.segments):
-        cause = run.advance(a, b)
-        if cause is not None:
-            reached = len(run.states) - 1
+        failure = run.advance(a, b)
+        if failure is not None:
+            reached = theta[len(run.states) - 1]
+            where = failure.theta if failure.theta is not None else reached
             status = "failed"
             message = (
-                f"integration failed between θ = {theta[reached]:.6g} and "
-                f"{theta[reached + 1]:.6g} rad ({theta[reached] / TWO_PI:.6g} to "
-                f"{theta[reached + 1] / TWO_PI:.6g} orbits): {cause}"
+                f"integration failed at θ = {where:.6g} rad ({where / TWO_PI:.6g} orbits), "
+                f"after the last sample at θ = {reached:.6g} rad: {failure.cause}"
             )
             break
         if progress is not None:
@@ -384,13 +418,17 @@ def simulate(
     thetas = theta[:count]
     law_map = inputs.function(layout).map(count)
     u = np.asarray(law_map(thetas[None, :], states.T, run.law)).T
+    # q'' from the sampled states (IDAS's interpolated algebraic values are less accurate).
+    accelerations = np.asarray(
+        model.accelerations.map(count)(thetas[None, :], states.T, u.T, run.p)
+    ).T
     wall = time.perf_counter() - started
     return Trajectory(
         system=system,
         layout=layout,
         theta=thetas,
         states=states,
-        accelerations=np.vstack(run.accelerations),
+        accelerations=accelerations,
         inputs=u,
         outputs=_outputs(model, thetas, states, u, run.p),
         status=status,
