@@ -42,7 +42,12 @@ def test_inertias_from_shape_invert_the_definitions():
 
 @pytest.mark.parametrize(
     ("k1", "k2", "message"),
-    [(1.5, 0.0, "K1 = 1.5"), (0.0, -1.2, "K2 = -1.2"), (1.0, 1.0, "zero or negative")],
+    [
+        (1.5, 0.0, "K1 = 1.5"),
+        (0.0, -1.2, "K2 = -1.2"),
+        (1.0, 0.0, "K1 = 1.0"),
+        (-1.0, -1.0, "Ix = 0"),
+    ],
 )
 def test_impossible_inertia_shapes_are_named(k1, k2, message):
     with pytest.raises(ValueError, match=message):

@@ -36,6 +36,7 @@ __all__ = [
     "inertias_from_shape",
     "mean_motion_from_altitude",
     "shape_from_inertias",
+    "shape_problems",
     "table1_physical",
 ]
 
@@ -71,8 +72,7 @@ def inertias_from_shape(ix: float, k1: float, k2: float) -> tuple[float, float, 
     Raises
     ------
     ValueError
-        If (K1, K2) does not describe a rigid body: the inertias must be positive and
-        satisfy the triangle inequalities, which requires |K1| <= 1 and |K2| <= 1.
+        If (K1, K2) does not describe a rigid body (see :func:`shape_problems`).
     """
     problems = shape_problems(k1, k2)
     if problems:
@@ -82,25 +82,23 @@ def inertias_from_shape(ix: float, k1: float, k2: float) -> tuple[float, float, 
 
 
 def shape_problems(k1: float, k2: float) -> list[str]:
-    """Why (K1, K2) is not the inertia shape of a rigid body (empty list if it is)."""
+    """Why (K1, K2) is not the inertia shape of a rigid body (empty list if it is).
+
+    With Ix = 1, Iy = (1 - K1)/D and Iz = (1 - K2)/D, D = 1 - K1 K2. For -1 <= K < 1
+    both are positive and the triangle inequalities hold: Ix <= Iy + Iz, Iy <= Ix + Iz
+    and Iz <= Ix + Iy reduce to (1 - K1)(1 - K2) >= 0, (1 + K1)(1 - K2) >= 0 and
+    (1 + K2)(1 - K1) >= 0. K = 1 gives a zero inertia (a rod) and K1 = K2 = -1 a zero Ix.
+    """
     problems = []
     for name, value in (("K1", k1), ("K2", k2)):
-        if not (math.isfinite(value) and -1.0 <= value <= 1.0):
+        if not (math.isfinite(value) and -1.0 <= value < 1.0):
             problems.append(
-                f"{name} = {value!r}: a rigid body has |(Ix - Iy)/Iz| <= 1 and |(Ix - Iz)/Iy| <= 1"
+                f"{name} = {value!r}: a rigid body (with no zero principal inertia) has "
+                "-1 <= (Ix - Iy)/Iz < 1 and -1 <= (Ix - Iz)/Iy < 1"
             )
-    if problems:
-        return problems
-    if k1 * k2 >= 1.0 or k1 == 1.0 or k2 == 1.0:
-        return [f"K1 = {k1!r}, K2 = {k2!r}: give a zero or negative principal inertia"]
-    ix = 1.0
-    _, iy, iz = ix, ix * (1.0 - k1) / (1.0 - k1 * k2), ix * (1.0 - k2) / (1.0 - k1 * k2)
-    if _triangle_violation((ix, iy, iz)):
-        return [
-            f"K1 = {k1!r}, K2 = {k2!r}: give inertias (1, {iy:.4g}, {iz:.4g}) x Ix that violate "
-            "the triangle inequality Ix <= Iy + Iz (etc.)"
-        ]
-    return []
+    if not problems and k1 * k2 >= 1.0:
+        problems.append(f"K1 = {k1!r}, K2 = {k2!r}: give Ix = 0 relative to Iy and Iz")
+    return problems
 
 
 def shape_from_inertias(ix: float, iy: float, iz: float) -> tuple[float, float]:
