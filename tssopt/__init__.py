@@ -12,7 +12,16 @@ from tssopt.equilibrium import (
     initial_state,
     steady_spin,
 )
-from tssopt.laws import ConstantLength, FixedOffsets, Inputs, NoTension, SineLaw
+from tssopt.laws import (
+    ConstantLength,
+    FixedOffsets,
+    Inputs,
+    NoTension,
+    OffsetControl,
+    SineLaw,
+    TableLaw,
+    TensionControl,
+)
 from tssopt.model import Layout, TetherArrayModel, build_model
 from tssopt.params import (
     PhysicalParameters,
@@ -21,6 +30,7 @@ from tssopt.params import (
     default_attachments,
     table1_physical,
 )
+from tssopt.problem import Problem, ProblemError, load_problem
 from tssopt.simulate import IntegratorOptions, simulate
 from tssopt.trajectory import Trajectory
 
@@ -36,16 +46,22 @@ __all__ = [
     "IntegratorOptions",
     "Layout",
     "NoTension",
+    "OffsetControl",
     "PhysicalParameters",
+    "Problem",
+    "ProblemError",
     "ReferenceScales",
     "SineLaw",
     "SystemParameters",
+    "TableLaw",
+    "TensionControl",
     "TetherArrayModel",
     "Trajectory",
     "__version__",
     "build_model",
     "default_attachments",
     "initial_state",
+    "load_problem",
     "simulate",
     "steady_spin",
     "table1_physical",

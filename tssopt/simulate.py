@@ -322,6 +322,7 @@ class _Run:
                 solution = integrator(x0=x_start, z0=z0, p=parameters)
         except RuntimeError as error:
             if "CalcIC" not in str(error):
+                self._count(integrator)
                 raise _failure(error, "".join(messages), self.theta[a]) from error
             # IDACalcIC can stall at round-off on stiff tethers; x' = (q', q'') is known
             # exactly, so start from it with an integrator bound to this state.
@@ -334,11 +335,15 @@ class _Run:
                 with _stderr_to(messages):
                     solution = integrator(x0=x_start, z0=z0, p=parameters)
             except RuntimeError as error_again:
+                self._count(integrator)
                 raise _failure(error_again, "".join(messages), self.theta[a]) from error_again
+        self._count(integrator)
+        self.states.extend(np.asarray(solution["xf"]).T)
+
+    def _count(self, integrator) -> None:
         stats = integrator.stats()
         for key in _STAT_KEYS:
-            self.totals[key] += stats.get(key, 0)
-        self.states.extend(np.asarray(solution["xf"]).T)
+            self.totals[key] += int(stats.get(key, 0))
 
     def accelerations_at(self, theta: float, x: np.ndarray) -> np.ndarray:
         u = self.inputs.function(self.model.layout)(theta, x, self.law)

@@ -1,0 +1,185 @@
+"""The ``tssopt`` command line: ``tssopt simulate PROBLEM.yaml -o OUTDIR``.
+
+Exit status: 0 on success, 1 when the integrator failed (what was computed is still
+written), 2 for bad input (nothing is written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import casadi
+
+from tssopt import __version__
+from tssopt.equilibrium import EquilibriumError
+from tssopt.metrics import trajectory_metrics
+from tssopt.plotting import plot_trajectory
+from tssopt.problem import Problem, ProblemError, load_problem
+from tssopt.results import write_csv, write_json
+from tssopt.simulate import Progress, simulate
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+SIMULATE_FILES = ("trajectory.csv", "summary.json", "attitude.png", "tethers.png")
+
+
+class _BadInput(Exception):
+    def __init__(self, lines: Sequence[str]):
+        self.lines = list(lines)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tssopt",
+        description="Dynamics and optimal deployment of rotating linear-array tethered "
+        "satellite systems (Kumar & Yasaka 2005).",
+    )
+    parser.add_argument("--version", action="version", version=f"tssopt {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser(
+        "simulate",
+        help="simulate a problem file with IDAS",
+        description="Simulate PROBLEM.yaml and write trajectory.csv, summary.json and plots.",
+    )
+    run.add_argument("problem", type=Path, help="problem file (YAML)")
+    run.add_argument(
+        "-o", "--output", type=Path, default=None, help="output directory (default: out/NAME)"
+    )
+    run.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help="override a value of the file, e.g. --set simulate.orbits=0.1 (repeatable)",
+    )
+    run.add_argument(
+        "--force", action="store_true", help="write into OUTDIR even if it holds earlier results"
+    )
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    return parser
+
+
+def _output_directory(problem: Problem, requested: Path | None, force: bool, files) -> Path:
+    directory = requested if requested is not None else Path("out") / problem.name
+    if directory.exists() and not directory.is_dir():
+        raise _BadInput([f"-o {directory}: exists and is not a directory"])
+    if directory.exists() and not force:
+        clashes = [name for name in files if (directory / name).exists()]
+        if clashes:
+            raise _BadInput(
+                [
+                    f"-o {directory}: already holds {', '.join(clashes)}; choose another "
+                    "directory or pass --force to overwrite them"
+                ]
+            )
+    return directory
+
+
+class _ProgressPrinter:
+    """Progress on stderr, only for runs that last more than a couple of seconds."""
+
+    def __init__(self, quiet: bool, delay: float = 2.0):
+        self.quiet = quiet
+        self.delay = delay
+        self.shown = False
+        self.interactive = sys.stderr.isatty()
+
+    def __call__(self, progress: Progress) -> None:
+        if self.quiet or progress.elapsed < self.delay:
+            return
+        line = (
+            f"  {100 * progress.fraction:5.1f}%  θ = {progress.theta / (2 * math.pi):.4f} of "
+            f"{progress.theta_end / (2 * math.pi):.4f} orbits  {progress.elapsed:6.1f} s  "
+            f"{progress.steps} steps"
+        )
+        end = "\r" if self.interactive else "\n"
+        print(line, end=end, file=sys.stderr, flush=True)
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown and self.interactive:
+            print(file=sys.stderr)
+
+
+def _simulate(arguments) -> int:
+    try:
+        problem = load_problem(arguments.problem, arguments.overrides)
+    except ProblemError as error:
+        raise _BadInput([f"{arguments.problem}: {line}" for line in error.problems]) from None
+    directory = _output_directory(problem, arguments.output, arguments.force, SIMULATE_FILES)
+    try:
+        x0 = problem.initial_state()
+    except EquilibriumError as error:
+        raise _BadInput([f"{arguments.problem}: initial.spin_rate: {error}"]) from None
+    if not arguments.quiet:
+        print(
+            f"tssopt simulate {problem.name}: {problem.system.n_bodies} satellites, "
+            f"{problem.orbits:g} orbits, {problem.theta().size} samples",
+            file=sys.stderr,
+        )
+    printer = _ProgressPrinter(arguments.quiet)
+    started = time.perf_counter()
+    trajectory = simulate(
+        problem.system,
+        x0,
+        problem.theta(),
+        inputs=problem.inputs,
+        options=problem.options,
+        progress=printer,
+    )
+    printer.close()
+    wall = time.perf_counter() - started
+    directory.mkdir(parents=True, exist_ok=True)
+    write_csv(directory / "trajectory.csv", trajectory.columns())
+    summary = {
+        "tssopt_version": __version__,
+        "casadi_version": casadi.__version__,
+        "python": platform.python_version(),
+        "command": " ".join(["tssopt", *sys.argv[1:]]) if sys.argv else "tssopt simulate",
+        "status": trajectory.status,
+        "message": trajectory.message,
+        "wall_time_s": wall,
+        "solver": trajectory.stats,
+        "problem": problem.echo(),
+        "metrics": trajectory_metrics(trajectory),
+    }
+    write_json(directory / "summary.json", summary)
+    plot_trajectory(trajectory, directory, title=problem.name)
+    if not trajectory.success:
+        print(f"failed: {trajectory.message}", file=sys.stderr)
+        print(f"wrote what was computed to {directory}/", file=sys.stderr)
+        return EXIT_FAILED
+    print(
+        f"{trajectory.message}: {wall:.2f} s wall, {trajectory.stats['nsteps']} steps "
+        f"({trajectory.stats['method']}, rtol {problem.options.rtol:g}); wrote {directory}/"
+    )
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``tssopt`` console script."""
+    arguments = _parser().parse_args(argv)
+    try:
+        if arguments.command == "simulate":
+            return _simulate(arguments)
+    except _BadInput as error:
+        for line in error.lines:
+            print(f"error: {line}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""Figures of merit of a trajectory: attitude peaks, spin rate, strain, slackness, spin margin."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tssopt.trajectory import Trajectory
+
+__all__ = ["SPIN_CONDITION", "spin_margin", "trajectory_metrics"]
+
+SPIN_CONDITION = math.sqrt(3.0)
+"""The steady-spin condition |β'| > √3 |cos β| of eq. (11)."""
+
+
+def spin_margin(beta: np.ndarray, spin_rate: np.ndarray) -> np.ndarray:
+    """|β'| - √3 |cos β|: positive while the line keeps rotating (eq. 11)."""
+    return np.abs(spin_rate) - SPIN_CONDITION * np.abs(np.cos(beta))
+
+
+def _peak(values: np.ndarray) -> float:
+    return float(np.degrees(np.max(np.abs(values)))) if values.size else float("nan")
+
+
+def trajectory_metrics(trajectory: Trajectory) -> dict:
+    """What a designer reads first, per satellite and per tether.
+
+    Attitude peaks are in degrees, over the whole run and over its second half (the
+    "steady state" of the paper's figures). Slackness is judged at the samples: a
+    tether is slack where its strain is negative.
+    """
+    columns = trajectory.columns()
+    theta = trajectory.theta
+    orbits = trajectory.orbits
+    second_half = theta >= theta[0] + 0.5 * (theta[-1] - theta[0])
+    layout = trajectory.layout
+    satellites = []
+    for i in range(1, layout.n_bodies + 1):
+        satellites.append(
+            {
+                "satellite": i,
+                "max_abs_deg": {
+                    name: _peak(columns[f"{name}_{i}"]) for name in ("chi", "phi", "gamma")
+                },
+                "max_abs_deg_last_half": {
+                    name: _peak(columns[f"{name}_{i}"][second_half])
+                    for name in ("chi", "phi", "gamma")
+                },
+            }
+        )
+    tethers = []
+    for j in range(1, layout.n_tethers + 1):
+        strain = columns[f"strain_{j}"]
+        rate = columns[f"dbeta_{j}"]
+        margin = spin_margin(columns[f"beta_{j}"], rate)
+        slack = strain < 0
+        first = int(np.argmax(slack)) if slack.any() else None
+        worst = int(np.argmin(margin))
+        tethers.append(
+            {
+                "tether": j,
+                "max_abs_eta_deg": _peak(columns[f"eta_{j}"]),
+                "max_abs_eta_deg_last_half": _peak(columns[f"eta_{j}"][second_half]),
+                "spin_rate": {
+                    "initial": float(rate[0]),
+                    "final": float(rate[-1]),
+                    "min": float(rate.min()),
+                    "max": float(rate.max()),
+                },
+                "strain": {
+                    "initial": float(strain[0]),
+                    "final": float(strain[-1]),
+                    "min": float(strain.min()),
+                    "max": float(strain.max()),
+                },
+                "slack": {
+                    "went_slack": bool(slack.any()),
+                    "first_theta": None if first is None else float(theta[first]),
+                    "first_orbits": None if first is None else float(orbits[first]),
+                    "fraction_of_samples": float(slack.mean()),
+                },
+                "spin_margin_min": float(margin[worst]),
+                "spin_margin_min_orbits": float(orbits[worst]),
+            }
+        )
+    return {
+        "orbits": [float(orbits[0]), float(orbits[-1])],
+        "samples": int(theta.size),
+        "satellites": satellites,
+        "tethers": tethers,
+    }
