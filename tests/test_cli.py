@@ -112,6 +112,21 @@ def test_integrator_failure_exits_1_and_writes_what_it_has(tmp_path, capsys):
     assert read_csv(tmp_path / "trajectory.csv")["theta"].size >= 1
 
 
+def test_summary_echoes_the_problem_in_both_unit_systems(tmp_path):
+    assert (
+        run(PROBLEMS / "fig3-physical.yaml", "-o", tmp_path, "-q", "--set", "simulate.orbits=0.01")
+        == 0
+    )
+    echo = json.loads((tmp_path / "summary.json").read_text())["problem"]
+    tether = echo["tethers"][0]
+    assert (tether["from_m"], tether["to_m"]) == pytest.approx((900.0, 9000.0))
+    assert tether["from"] == pytest.approx(900.0 / math.sqrt(20.0))
+    assert echo["physical"]["EA_N"] == pytest.approx([1.4e4])
+    assert echo["nondimensional"]["C"][0] == pytest.approx(1.035e8, rel=1e-3)
+    assert echo["control"]["offset"]["nu_phi"] == 1.0
+    assert echo["file"]["system"]["physical"]["offset"] == [9.0]
+
+
 def test_physical_form_gives_the_nondimensional_trajectory(tmp_path):
     # fig3-physical.yaml states Table 1 in SI units (C = 1.035e8, r̂ = 2.012); with SI values
     # that map exactly onto fig3.yaml's rounded ones, the two files describe one system.

@@ -136,3 +136,20 @@ def test_trajectory_columns_round_trip_through_csv(tmp_path):
     back = read_csv(write_csv(tmp_path / "trajectory.csv", columns))
     for name, values in columns.items():
         np.testing.assert_array_equal(back[name], values)
+
+
+def test_progress_is_reported_segment_by_segment(fig2a_reference):
+    system, x0, theta, inputs, _ = fig2a_reference
+    seen = []
+    simulate(
+        system,
+        x0,
+        theta,
+        inputs=inputs,
+        options=IntegratorOptions(segments=5),
+        progress=seen.append,
+    )
+    assert len(seen) == 5
+    assert [p.theta for p in seen] == sorted(p.theta for p in seen)
+    assert seen[-1].fraction == pytest.approx(1.0)
+    assert all(p.steps > 0 for p in seen)

@@ -221,6 +221,7 @@ class SimulateSpec(_Spec):
     atol: Number = Field(default=1e-10, gt=0, lt=1)
     method: Literal["idas-dae", "idas-ode", "cvodes"] = "idas-dae"
     max_num_steps: int = Field(default=500_000, ge=1)
+    jit: bool = False
 
 
 class ProblemSpec(_Spec):
@@ -313,6 +314,11 @@ class Problem:
             "file": self.spec,
             "nondimensional": self.system.as_dict(),
             "physical": self.system.to_physical(self.scales).as_dict(),
+            "tethers": [_describe_law(law, self.scales.length) for law in self.inputs.lengths],
+            "control": {
+                "offset": getattr(self.inputs.offsets, "gains", None),
+                "tension": getattr(self.inputs.tension, "gains", None),
+            },
             "physical_scales_assumed_table1": self.scales_assumed,
             "initial": {
                 "spin_rate": self.spin_rate,
@@ -328,6 +334,32 @@ class Problem:
                 "method": self.options.method,
             },
         }
+
+
+def _describe_law(law, metres_per_unit: float) -> dict:
+    """A tether law in nondimensional units and in metres."""
+    if isinstance(law, ConstantLength):
+        return {"law": "constant", "length": law.length, "length_m": law.length * metres_per_unit}
+    if isinstance(law, SineLaw):
+        return {
+            "law": "sine",
+            "from": law.start_length,
+            "to": law.final_length,
+            "from_m": law.start_length * metres_per_unit,
+            "to_m": law.final_length * metres_per_unit,
+            "orbits": law.duration,
+            "start_orbits": law.start,
+        }
+    return {
+        "law": "table",
+        "points": int(law.theta.size),
+        "orbits": [float(law.theta[0] / TWO_PI), float(law.theta[-1] / TWO_PI)],
+        "length": [float(law.length[0]), float(law.length[-1])],
+        "length_m": [
+            float(law.length[0] * metres_per_unit),
+            float(law.length[-1] * metres_per_unit),
+        ],
+    }
 
 
 def load_problem(path: str | Path, overrides: Sequence[str] = ()) -> Problem:
@@ -506,6 +538,7 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         atol=settings.atol,
         method=settings.method,
         max_num_steps=settings.max_num_steps,
+        jit=settings.jit,
     )
     return Problem(
         name=spec.name,

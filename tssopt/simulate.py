@@ -36,6 +36,7 @@ import re
 import sys
 import tempfile
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -90,6 +91,11 @@ class IntegratorOptions:
     algebraic_atol : float
         Absolute tolerance of the accelerations q'' in the DAE form (excluded from the
         error test; used by the Newton and initial-condition solves only).
+    jit : bool
+        Compile the DAE functions to C with the system compiler (CasADi ``jit``). Each
+        new integrator then costs a compilation (about 2.5 s for two satellites) and
+        runs about 3x faster; worth it for long runs and repeated runs in one process.
+        Falls back, with a warning, to the interpreted functions if compiling fails.
     """
 
     rtol: float = 1e-8
@@ -100,6 +106,7 @@ class IntegratorOptions:
     max_order: int = 5
     segments: int = 16
     algebraic_atol: float = 1e-4
+    jit: bool = False
 
     def __post_init__(self) -> None:
         for name in ("rtol", "atol", "algebraic_atol"):
@@ -141,6 +148,8 @@ class IntegratorOptions:
                 suppress_algebraic=True,
                 abstolv=[self.atol] * n_states + [self.algebraic_atol] * n_algebraic,
             )
+        if self.jit:
+            options.update(jit=True, compiler="shell", jit_options={"flags": ["-O2"]})
         return options
 
 
@@ -204,14 +213,22 @@ def _integrator(model, inputs, grid: tuple, options: IntegratorOptions, initial_
         plugin = "cvodes" if options.method == "cvodes" else "idas"
         layout = model.layout
         n_algebraic = layout.n_coordinates if options.method == "idas-dae" else 0
-        integrator = ca.integrator(
-            "tether_array",
-            plugin,
-            _dae(model, inputs, options.method),
-            0.0,
-            list(grid),
-            options.plugin_options(layout.n_states, n_algebraic, initial_rates),
-        )
+        dae = _dae(model, inputs, options.method)
+        plugin_options = options.plugin_options(layout.n_states, n_algebraic, initial_rates)
+        try:
+            integrator = ca.integrator("tether_array", plugin, dae, 0.0, list(grid), plugin_options)
+        except RuntimeError as error:
+            if not options.jit:
+                raise
+            warnings.warn(
+                f"jit compilation failed ({str(error).strip().splitlines()[-1]}); "
+                "running the interpreted functions",
+                RuntimeWarning,
+                stacklevel=4,
+            )
+            for key in ("jit", "compiler", "jit_options"):
+                plugin_options.pop(key)
+            integrator = ca.integrator("tether_array", plugin, dae, 0.0, list(grid), plugin_options)
         if initial_rates is None:
             if len(_INTEGRATORS) >= _MAX_CACHED:
                 _INTEGRATORS.pop(next(iter(_INTEGRATORS)))
