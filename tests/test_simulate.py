@@ -1,5 +1,7 @@
 """The simulator: methods agree, any n builds and runs, failures keep what was computed."""
 
+import shutil
+
 import numpy as np
 import pytest
 
@@ -153,3 +155,20 @@ def test_progress_is_reported_segment_by_segment(fig2a_reference):
     assert [p.theta for p in seen] == sorted(p.theta for p in seen)
     assert seen[-1].fraction == pytest.approx(1.0)
     assert all(p.steps > 0 for p in seen)
+
+
+@pytest.mark.skipif(
+    not any(shutil.which(c) for c in ("gcc", "cc")), reason="needs a C compiler for jit"
+)
+def test_jit_gives_the_same_motion_and_leaves_no_files(fig2a_reference, tmp_path, monkeypatch):
+    system, x0, theta, inputs, reference = fig2a_reference
+    monkeypatch.chdir(tmp_path)
+    options = IntegratorOptions(rtol=1e-9, atol=1e-11)
+    interpreted = simulate(system, x0, theta, inputs=inputs, options=options)
+    compiled = simulate(
+        system, x0, theta, inputs=inputs, options=IntegratorOptions(rtol=1e-9, atol=1e-11, jit=True)
+    )
+    assert compiled.success
+    scale = np.maximum(np.max(np.abs(reference.states), axis=0), 1e-3)
+    assert np.max(np.abs(compiled.states - interpreted.states) / scale) < 1e-6
+    assert list(tmp_path.iterdir()) == []

@@ -149,8 +149,15 @@ def steady_spin(
     outputs = model.evaluate_outputs(theta, x, u, p)
     scale = max(float(np.max(np.abs(outputs["tension"]))), 1.0)
     residual_norm = float(np.max(np.abs(fun(values)[0]))) / scale
-    # hybr may report "not making progress" once it sits at round-off: judge the residual.
-    if residual_norm > 1e-9:
+    # hybr may report "not making progress" once it sits at round-off: judge the residual
+    # against 1e-9 of the tension, or against the round-off of the tension itself,
+    # C d/l0 x eps (which dominates for short, stiff tethers).
+    round_off = (
+        1e3
+        * np.finfo(float).eps
+        * float(np.max(np.asarray(system.stiffness) * np.atleast_1d(outputs["distance"]) / lengths))
+    )
+    if residual_norm > max(1e-9, round_off / scale):
         raise EquilibriumError(
             f"steady-spin equilibrium at spin_rate = {spin_rate!r}, beta = {beta!r} did not "
             f"converge ({solution.message.strip()}; relative residual {residual_norm:.2e})"

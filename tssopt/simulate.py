@@ -27,12 +27,15 @@ that long runs show progress and a failure keeps what was computed before it.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
+import functools
 import io
 import itertools
 import math
 import os
 import re
+import shutil
 import sys
 import tempfile
 import time
@@ -149,8 +152,34 @@ class IntegratorOptions:
                 abstolv=[self.atol] * n_states + [self.algebraic_atol] * n_algebraic,
             )
         if self.jit:
-            options.update(jit=True, compiler="shell", jit_options={"flags": ["-O2"]})
+            options.update(
+                jit=True,
+                compiler="shell",
+                jit_name="tssopt_jit",
+                jit_options={"flags": ["-O2"], "directory": _jit_directory()},
+            )
         return options
+
+
+@functools.lru_cache(maxsize=1)
+def _jit_directory() -> str:
+    """A private temporary directory for generated C code, removed when Python exits."""
+    directory = tempfile.mkdtemp(prefix="tssopt-jit-")
+    atexit.register(shutil.rmtree, directory, ignore_errors=True)
+    return directory
+
+
+@contextlib.contextmanager
+def _working_directory(path: str | None):
+    if path is None:
+        yield
+        return
+    previous = os.getcwd()
+    os.chdir(path)
+    try:
+        yield
+    finally:
+        os.chdir(previous)
 
 
 @dataclass(frozen=True)
@@ -216,7 +245,11 @@ def _integrator(model, inputs, grid: tuple, options: IntegratorOptions, initial_
         dae = _dae(model, inputs, options.method)
         plugin_options = options.plugin_options(layout.n_states, n_algebraic, initial_rates)
         try:
-            integrator = ca.integrator("tether_array", plugin, dae, 0.0, list(grid), plugin_options)
+            # CasADi writes some generated C next to the working directory: build there.
+            with _working_directory(_jit_directory() if options.jit else None):
+                integrator = ca.integrator(
+                    "tether_array", plugin, dae, 0.0, list(grid), plugin_options
+                )
         except RuntimeError as error:
             if not options.jit:
                 raise
