@@ -20,5 +20,5 @@ tethers:
   - {law: sine, from: 900.0, to: 9000.0, orbits: 0.25}   # metres
 control:                                # gains are nondimensional (see fig3.yaml)
   offset: {mu_alpha: 0.1, nu_alpha: 1.0, mu_phi: 0.001, nu_phi: 1.0}
-  tension: {mu_l: 1.0, nu_l: 0.002}
+  tension: {mu_l: 10.0, nu_l: 0.002}
 simulate: {orbits: 1.0, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}

@@ -22,8 +22,9 @@ tethers:
 control:
   # Table 1's row for Fig. 3 lost its gains in OCR: only mu_phi = 0.001, nu_phi = 1 and a
   # trailing "= 0.002" survive. Our choices: mu_alpha, nu_alpha as in Fig. 4; the trailing
-  # 0.002 read as nu_l; mu_l = 1 damps the tether's axial vibration that the sine law's
-  # start excites (without it the tether goes slack after deployment, strain -1.2e-4).
+  # 0.002 read as nu_l; mu_l = 10 damps the tether's axial vibration that the sine law's
+  # start excites (without it the tether goes slack after deployment, strain -1.2e-4;
+  # with mu_l = 1 it stays taut but the vibration still ripples the strain by ±40 %).
   offset: {mu_alpha: 0.1, nu_alpha: 1.0, mu_phi: 0.001, nu_phi: 1.0}
-  tension: {mu_l: 1.0, nu_l: 0.002}
+  tension: {mu_l: 10.0, nu_l: 0.002}
 simulate: {orbits: 1.0, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}

@@ -21,6 +21,7 @@ from tssopt.equilibrium import EquilibriumError
 from tssopt.metrics import trajectory_metrics
 from tssopt.plotting import plot_trajectory
 from tssopt.problem import Problem, ProblemError, load_problem
+from tssopt.reproduce import CASES as REPRODUCE_CASES
 from tssopt.results import write_csv, write_json
 from tssopt.simulate import Progress, simulate
 
@@ -65,6 +66,26 @@ def _parser() -> argparse.ArgumentParser:
         "--force", action="store_true", help="write into OUTDIR even if it holds earlier results"
     )
     run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    paper = commands.add_parser(
+        "reproduce",
+        help="reproduce every number of Kumar & Yasaka (2005)",
+        description="Run the paper's cases and closed forms; write report.md, report.html, "
+        "claims.csv and figures redrawn in the manner of Figs. 2-5.",
+    )
+    paper.add_argument(
+        "-o", "--output", type=Path, default=Path("out/reproduce"), help="output directory"
+    )
+    paper.add_argument(
+        "--only",
+        action="append",
+        choices=list(REPRODUCE_CASES),
+        help="run only these parts (repeatable; default: all)",
+    )
+    paper.add_argument(
+        "--problems", type=Path, default=None, help="directory of the bundled problem files"
+    )
+    paper.add_argument("--force", action="store_true", help="overwrite an earlier report")
+    paper.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     return parser
 
 
@@ -165,12 +186,52 @@ def _simulate(arguments) -> int:
     return EXIT_OK
 
 
+REPRODUCE_FILES = ("claims.csv", "report.md", "report.html")
+
+
+def _reproduce(arguments) -> int:
+    from tssopt.reproduce import default_problem_directory, reproduce_paper, write_report
+
+    problems = arguments.problems or default_problem_directory()
+    if not (problems / "fig2a.yaml").exists():
+        raise _BadInput(
+            [f"--problems {problems}: no fig2a.yaml there; point it at the repository's problems/"]
+        )
+    directory = arguments.output
+    if directory.exists() and not arguments.force:
+        clashes = [name for name in REPRODUCE_FILES if (directory / name).exists()]
+        if clashes:
+            raise _BadInput(
+                [f"-o {directory}: already holds {', '.join(clashes)}; pass --force to overwrite"]
+            )
+    started = time.perf_counter()
+
+    def log(message: str) -> None:
+        if not arguments.quiet:
+            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+
+    reproduction = reproduce_paper(arguments.only, problems=problems, log=log)
+    write_report(reproduction, directory)
+    over = sum(
+        1
+        for claim in reproduction.claims
+        if isinstance(claim.rel_diff_paper, float) and abs(claim.rel_diff_paper) > 0.05
+    )
+    print(
+        f"{len(reproduction.claims)} claims ({over} differ from the paper by more than 5 %, "
+        f"each with a note) in {time.perf_counter() - started:.0f} s; wrote {directory}/report.md"
+    )
+    return EXIT_OK
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``tssopt`` console script."""
     arguments = _parser().parse_args(argv)
     try:
         if arguments.command == "simulate":
             return _simulate(arguments)
+        if arguments.command == "reproduce":
+            return _reproduce(arguments)
     except _BadInput as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)

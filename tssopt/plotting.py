@@ -13,7 +13,7 @@ import numpy as np
 
 from tssopt.trajectory import Trajectory
 
-__all__ = ["plot_attitude", "plot_tethers", "plot_trajectory"]
+__all__ = ["plot_attitude", "plot_paper_figure", "plot_tethers", "plot_trajectory"]
 
 
 def _labelled(trajectories: Sequence[Trajectory], labels: Sequence[str] | None):
@@ -86,3 +86,46 @@ def plot_trajectory(trajectory: Trajectory, directory: str | Path, title: str = 
         plt.close(figure)
         paths.append(path)
     return paths
+
+
+_PAPER_PANELS = (
+    ("chi_1", "χ1 [deg]", True),
+    ("phi_1", "φ1 [deg]", True),
+    ("gamma_1", "γ1 [deg]", True),
+    ("eta_1", "η1 [deg]", True),
+    ("stretch_1", "Δl1", False),
+    ("dbeta_1", "β1'", False),
+    ("strain_1", "ε1", False),
+)
+
+
+def plot_paper_figure(trajectories: Sequence[Trajectory], labels: Sequence[str], title: str = ""):
+    """Satellite 1 and tether 1 in the manner of the paper's Figs. 2-5, one column per run.
+
+    Rows: χ1, φ1, γ1, η1 [deg], Δl1 = l1 - l10 - 2r̂, β1' and the strain ε1, against
+    orbits.
+    """
+    columns_count = len(trajectories)
+    figure, axes = plt.subplots(
+        len(_PAPER_PANELS),
+        columns_count,
+        figsize=(4.2 * columns_count, 11),
+        sharex="col",
+        squeeze=False,
+        constrained_layout=True,
+    )
+    for column, (trajectory, label) in enumerate(zip(trajectories, labels, strict=True)):
+        data = trajectory.columns()
+        data["stretch_1"] = data["l_1"] - data["l0_1"] - trajectory.system.offset_lengths[0]
+        for row, (name, axis_label, degrees) in enumerate(_PAPER_PANELS):
+            axis = axes[row, column]
+            values = np.degrees(data[name]) if degrees else data[name]
+            axis.plot(trajectory.orbits, values, lw=0.7)
+            axis.grid(True, lw=0.3)
+            if column == 0:
+                axis.set_ylabel(axis_label)
+        axes[0, column].set_title(label, fontsize=9)
+        axes[-1, column].set_xlabel("orbits")
+    if title:
+        figure.suptitle(title)
+    return figure
