@@ -26,6 +26,7 @@ __all__ = [
     "rotates",
     "rotation_period",
     "sine_law",
+    "sine_law_higher_derivatives",
     "spin_rate_after_three_body",
     "spin_rate_after_two_body",
     "spin_rate_from_tether_period",
@@ -66,6 +67,21 @@ def sine_law(theta, *, start_length, final_length, duration, start=0.0):
     )
     rate = np.where(inside, change / (4 * duration) * np.cos(phase), 0.0)
     return length, rate
+
+
+def sine_law_higher_derivatives(theta, *, start_length, final_length, duration, start=0.0):
+    """The second and third derivatives of the sine law (2) in its window (zero outside).
+
+    l0" = -(Δ/4τ)² sin φ and l0''' = -(Δ/4τ)³ cos φ, φ = (θ - θ0)/4τ, Δ = l_f - l_s.
+    """
+    theta = np.asarray(theta, dtype=float)
+    elapsed = theta - 2 * math.pi * start
+    phase = elapsed / (4 * duration)
+    inside = (elapsed >= 0) & (elapsed < 2 * math.pi * duration)
+    change = final_length - start_length
+    acceleration = np.where(inside, -change / (4 * duration) ** 2 * np.sin(phase), 0.0)
+    jerk = np.where(inside, -change / (4 * duration) ** 3 * np.cos(phase), 0.0)
+    return acceleration, jerk
 
 
 def gravity_centrifugal_load(spin_rate, beta=0.0):

@@ -26,7 +26,9 @@ __all__ = [
     "NoTension",
     "OffsetControl",
     "OffsetLaw",
+    "PiecewiseCubicLaw",
     "SineLaw",
+    "SmoothStepLaw",
     "TableLaw",
     "TensionControl",
     "TensionLaw",
@@ -136,6 +138,20 @@ class SineLaw:
     def structure(self) -> Hashable:
         return ()
 
+    def derivatives(self, theta) -> tuple[np.ndarray, ...]:
+        """Numeric l0, l0', l0" and l0''' at θ (:mod:`tssopt.analytic`, eq. 2)."""
+        from tssopt import analytic
+
+        keys = {
+            "start_length": self.start_length,
+            "final_length": self.final_length,
+            "duration": self.duration,
+            "start": self.start,
+        }
+        length, rate = analytic.sine_law(theta, **keys)
+        acceleration, jerk = analytic.sine_law_higher_derivatives(theta, **keys)
+        return length, rate, acceleration, jerk
+
     def expression(self, theta, params) -> tuple:
         start_length, final_length, duration, start = (params[k] for k in range(4))
         elapsed = theta - TWO_PI * start
@@ -150,6 +166,67 @@ class SineLaw:
         )
         rate = ca.if_else(inside, change / (4 * duration) * ca.cos(phase), 0)
         return length, rate
+
+
+@dataclass(frozen=True, kw_only=True)
+class SmoothStepLaw:
+    """A quintic ("minimum-jerk") change of length that starts and ends at rest.
+
+    ``l0 = l_s + (l_f - l_s)(10 s³ - 15 s⁴ + 6 s⁵)`` with s = (θ - θ0)/(2πτ) in [0, 1]:
+    zero rate and acceleration at both ends, unlike the sine law (2), which starts at
+    full rate. Held at l_s before and l_f after the window. Used as a dynamically
+    consistent initial guess for optimal profiles that start and end at rest.
+
+    Parameters
+    ----------
+    start_length, final_length : float
+        l_s and l_f.
+    duration : float
+        τ, in orbits.
+    start : float
+        θ0, in orbits.
+    """
+
+    start_length: float
+    final_length: float
+    duration: float
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("start_length", "final_length"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: an unstretched length must be positive")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise ValueError(f"duration = {self.duration!r} orbits: must be positive")
+
+    def parameter_values(self) -> np.ndarray:
+        return np.array([self.start_length, self.final_length, self.duration, self.start])
+
+    def structure(self) -> Hashable:
+        return ()
+
+    def expression(self, theta, params) -> tuple:
+        start_length, final_length, duration, start = (params[k] for k in range(4))
+        span = TWO_PI * duration
+        s = ca.fmin(ca.fmax((theta - TWO_PI * start) / span, 0), 1)
+        change = final_length - start_length
+        length = start_length + change * s**3 * (10 - 15 * s + 6 * s**2)
+        rate = change * 30 * s**2 * (1 - s) ** 2 / span
+        return length, rate
+
+    def derivatives(self, theta) -> tuple[np.ndarray, ...]:
+        """Numeric l0, l0', l0", l0''' at θ."""
+        span = TWO_PI * self.duration
+        raw = (np.asarray(theta, dtype=float) - TWO_PI * self.start) / span
+        inside = (raw >= 0) & (raw <= 1)
+        s = np.clip(raw, 0, 1)
+        change = self.final_length - self.start_length
+        length = self.start_length + change * s**3 * (10 - 15 * s + 6 * s**2)
+        rate = np.where(inside, change * 30 * s**2 * (1 - s) ** 2 / span, 0.0)
+        acceleration = np.where(inside, change * 60 * s * (1 - s) * (1 - 2 * s) / span**2, 0.0)
+        jerk = np.where(inside, change * 60 * (1 - 6 * s + 6 * s**2) / span**3, 0.0)
+        return length, rate, acceleration, jerk
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -207,6 +284,93 @@ class TableLaw:
         clamped = ca.fmin(ca.fmax(theta, first), last)
         inside = ca.logic_and(theta >= first, theta <= last)
         return spline(clamped), ca.if_else(inside, slope(clamped), 0)
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PiecewiseCubicLaw:
+    """An unstretched length that is a cubic in θ on each mesh interval (constant jerk).
+
+    This is exactly the profile of the collocation problem (states l0, l0', l0" driven by
+    a piecewise-constant jerk), so replaying an optimum through :func:`simulate` needs no
+    interpolation. On [θ_k, θ_{k+1}], with s = θ - θ_k,
+    ``l0 = l0_k + l0'_k s + l0"_k s²/2 + jerk_k s³/6``; held at its end values outside.
+
+    The interval constants are looked up by a linear interpolant whose breakpoints sit
+    a relative 1e-10 before each mesh point, so the lookup is exact except within that
+    sliver, where it blends two polynomials that agree to C².
+
+    Parameters
+    ----------
+    mesh : array-like, shape (N + 1,)
+        Strictly increasing θ of the interval ends [rad].
+    length, rate, acceleration : array-like, shape (N + 1,)
+        l0, l0', l0" at the mesh points.
+    jerk : array-like, shape (N,)
+        l0''' on each interval.
+    """
+
+    mesh: np.ndarray = field(repr=False)
+    length: np.ndarray = field(repr=False)
+    rate: np.ndarray = field(repr=False)
+    acceleration: np.ndarray = field(repr=False)
+    jerk: np.ndarray = field(repr=False)
+
+    def __post_init__(self) -> None:
+        mesh = np.array(self.mesh, dtype=float).ravel()
+        if mesh.size < 2 or not np.all(np.diff(mesh) > 0):
+            raise ValueError("mesh: need at least two strictly increasing θ")
+        arrays = {"mesh": mesh}
+        for name in ("length", "rate", "acceleration"):
+            values = np.array(getattr(self, name), dtype=float).ravel()
+            if values.size != mesh.size:
+                raise ValueError(f"{name}: expected {mesh.size} values, got {values.size}")
+            arrays[name] = values
+        jerk = np.array(self.jerk, dtype=float).ravel()
+        if jerk.size != mesh.size - 1:
+            raise ValueError(f"jerk: expected {mesh.size - 1} values, got {jerk.size}")
+        arrays["jerk"] = jerk
+        for name, values in arrays.items():
+            values.setflags(write=False)
+            object.__setattr__(self, name, values)
+
+    def evaluate(self, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Numeric (l0, l0', l0") at θ."""
+        theta = np.clip(np.asarray(theta, dtype=float), self.mesh[0], self.mesh[-1])
+        k = np.clip(np.searchsorted(self.mesh, theta, side="right") - 1, 0, self.jerk.size - 1)
+        s = theta - self.mesh[k]
+        a, b, c, d = self.length[k], self.rate[k], self.acceleration[k], self.jerk[k]
+        return (
+            a + s * (b + s * (c / 2 + s * d / 6)),
+            b + s * (c + s * d / 2),
+            c + s * d,
+        )
+
+    def parameter_values(self) -> np.ndarray:
+        return np.zeros(0)
+
+    def structure(self) -> Hashable:
+        names = ("mesh", "length", "rate", "acceleration", "jerk")
+        return tuple(getattr(self, name).tobytes() for name in names)
+
+    def expression(self, theta, params) -> tuple:
+        count = self.jerk.size
+        starts, ends = self.mesh[:-1], self.mesh[1:]
+        grid = np.empty(2 * count)
+        grid[0::2] = starts
+        grid[1::2] = ends - 1e-10 * (ends - starts)
+        constants = np.column_stack(
+            (starts, self.length[:-1], self.rate[:-1], self.acceleration[:-1], self.jerk)
+        )
+        values = np.repeat(constants, 2, axis=0)  # both breakpoints of interval k
+        table = ca.interpolant("l0_cubic", "linear", [grid.tolist()], values.ravel().tolist())
+        first, last = float(self.mesh[0]), float(self.mesh[-1])
+        clamped = ca.fmin(ca.fmax(theta, first), last)
+        start, a, b, c, d = ca.vertsplit(table(clamped))
+        s = clamped - start
+        length = a + s * (b + s * (c / 2 + s * d / 6))
+        rate = b + s * (c + s * d / 2)
+        inside = ca.logic_and(theta >= first, theta <= last)
+        return length, ca.if_else(inside, rate, 0)
 
 
 @dataclass(frozen=True, kw_only=True)

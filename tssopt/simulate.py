@@ -51,7 +51,14 @@ from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
 from tssopt.params import SystemParameters
 from tssopt.trajectory import Trajectory
 
-__all__ = ["METHODS", "IntegratorFailure", "IntegratorOptions", "Progress", "simulate"]
+__all__ = [
+    "METHODS",
+    "IntegratorFailure",
+    "IntegratorOptions",
+    "Progress",
+    "sampled_trajectory",
+    "simulate",
+]
 
 TWO_PI = 2.0 * math.pi
 
@@ -156,7 +163,8 @@ class IntegratorOptions:
                 jit=True,
                 compiler="shell",
                 jit_name="tssopt_jit",
-                jit_options={"flags": ["-O2"], "directory": _jit_directory()},
+                jit_cleanup=False,
+                jit_options={"flags": ["-O2"], "directory": _jit_directory(), "cleanup": False},
             )
         return options
 
@@ -468,34 +476,53 @@ def simulate(
             elapsed = time.perf_counter() - started
             progress(Progress(theta[b], end, elapsed, run.totals["nsteps"]))
 
-    count = len(run.states)
     states = np.vstack(run.states)
-    thetas = theta[:count]
-    law_map = inputs.function(layout).map(count)
-    u = np.asarray(law_map(thetas[None, :], states.T, run.law)).T
-    # q'' from the sampled states (IDAS's interpolated algebraic values are less accurate).
-    accelerations = np.asarray(
-        model.accelerations.map(count)(thetas[None, :], states.T, u.T, run.p)
-    ).T
-    wall = time.perf_counter() - started
+    stats = {
+        **run.totals,
+        "wall_time": time.perf_counter() - started,
+        "build_time": run.build_time,
+        "method": options.method,
+        "rtol": options.rtol,
+        "atol": options.atol,
+    }
+    return sampled_trajectory(
+        system, theta[: len(states)], states, inputs, status=status, message=message, stats=stats
+    )
+
+
+def sampled_trajectory(
+    system: SystemParameters,
+    theta: np.ndarray,
+    states: np.ndarray,
+    inputs: Inputs,
+    *,
+    status: str = "success",
+    message: str = "",
+    stats: dict | None = None,
+) -> Trajectory:
+    """A :class:`Trajectory` from states at θ: inputs, q'' = M⁻¹F and outputs evaluated there.
+
+    Used for simulation results and for the points of a collocation solution alike.
+    """
+    model = build_model(system.n_bodies)
+    theta = np.asarray(theta, dtype=float)
+    states = np.asarray(states, dtype=float)
+    count = theta.size
+    law = inputs.parameter_values()
+    u = np.asarray(inputs.function(model.layout).map(count)(theta[None, :], states.T, law)).T
+    p = system.vector()
+    accelerations = np.asarray(model.accelerations.map(count)(theta[None, :], states.T, u.T, p)).T
     return Trajectory(
         system=system,
-        layout=layout,
-        theta=thetas,
+        layout=model.layout,
+        theta=theta,
         states=states,
         accelerations=accelerations,
         inputs=u,
-        outputs=_outputs(model, thetas, states, u, run.p),
+        outputs=_outputs(model, theta, states, u, p),
         status=status,
         message=message,
-        stats={
-            **run.totals,
-            "wall_time": wall,
-            "build_time": run.build_time,
-            "method": options.method,
-            "rtol": options.rtol,
-            "atol": options.atol,
-        },
+        stats=dict(stats or {}),
     )
 
 
