@@ -170,12 +170,14 @@ class SineLaw:
 
 @dataclass(frozen=True, kw_only=True)
 class SmoothStepLaw:
-    """A quintic ("minimum-jerk") change of length that starts and ends at rest.
+    """A quintic change of length that ends at rest (zero rate and acceleration).
 
-    ``l0 = l_s + (l_f - l_s)(10 s³ - 15 s⁴ + 6 s⁵)`` with s = (θ - θ0)/(2πτ) in [0, 1]:
-    zero rate and acceleration at both ends, unlike the sine law (2), which starts at
-    full rate. Held at l_s before and l_f after the window. Used as a dynamically
-    consistent initial guess for optimal profiles that start and end at rest.
+    On s = (θ - θ0)/(2πτ) in [0, 1], l0(s) is the quintic that starts at l_s with the
+    given rate and acceleration and ends at l_f at rest; from rest it is the
+    minimum-jerk step ``l_s + Δ (10 s³ - 15 s⁴ + 6 s⁵)``. Held at l_s before and l_f after
+    the window. Unlike the sine law (2), whose acceleration jumps to zero at its end,
+    it is smooth at both ends: the dynamically consistent initial guess for profiles
+    that must end smoothly.
 
     Parameters
     ----------
@@ -185,12 +187,16 @@ class SmoothStepLaw:
         τ, in orbits.
     start : float
         θ0, in orbits.
+    initial_rate, initial_acceleration : float
+        l0' and l0" at θ0 (per radian of θ).
     """
 
     start_length: float
     final_length: float
     duration: float
     start: float = 0.0
+    initial_rate: float = 0.0
+    initial_acceleration: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("start_length", "final_length"):
@@ -201,32 +207,61 @@ class SmoothStepLaw:
             raise ValueError(f"duration = {self.duration!r} orbits: must be positive")
 
     def parameter_values(self) -> np.ndarray:
-        return np.array([self.start_length, self.final_length, self.duration, self.start])
+        return np.array(
+            [
+                self.start_length,
+                self.final_length,
+                self.duration,
+                self.start,
+                self.initial_rate,
+                self.initial_acceleration,
+            ]
+        )
 
     def structure(self) -> Hashable:
         return ()
 
+    @staticmethod
+    def _coefficients(start_length, final_length, span, rate, acceleration):
+        c0, c1, c2 = start_length, rate * span, acceleration * span**2 / 2
+        a = final_length - (c0 + c1 + c2)
+        b = -(c1 + 2 * c2)
+        c = -2 * c2
+        return c0, c1, c2, 10 * a - 4 * b + c / 2, -15 * a + 7 * b - c, 6 * a - 3 * b + c / 2
+
     def expression(self, theta, params) -> tuple:
-        start_length, final_length, duration, start = (params[k] for k in range(4))
+        start_length, final_length, duration, start, rate, acceleration = (
+            params[k] for k in range(6)
+        )
         span = TWO_PI * duration
-        s = ca.fmin(ca.fmax((theta - TWO_PI * start) / span, 0), 1)
-        change = final_length - start_length
-        length = start_length + change * s**3 * (10 - 15 * s + 6 * s**2)
-        rate = change * 30 * s**2 * (1 - s) ** 2 / span
-        return length, rate
+        raw = (theta - TWO_PI * start) / span
+        s = ca.fmin(ca.fmax(raw, 0), 1)
+        c = self._coefficients(start_length, final_length, span, rate, acceleration)
+        length = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+        slope = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
+        inside = ca.logic_and(raw >= 0, raw <= 1)
+        return ca.if_else(raw < 0, start_length, length), ca.if_else(inside, slope / span, 0)
 
     def derivatives(self, theta) -> tuple[np.ndarray, ...]:
-        """Numeric l0, l0', l0", l0''' at θ."""
+        """Numeric l0, l0', l0" and l0''' at θ."""
         span = TWO_PI * self.duration
         raw = (np.asarray(theta, dtype=float) - TWO_PI * self.start) / span
         inside = (raw >= 0) & (raw <= 1)
         s = np.clip(raw, 0, 1)
-        change = self.final_length - self.start_length
-        length = self.start_length + change * s**3 * (10 - 15 * s + 6 * s**2)
-        rate = np.where(inside, change * 30 * s**2 * (1 - s) ** 2 / span, 0.0)
-        acceleration = np.where(inside, change * 60 * s * (1 - s) * (1 - 2 * s) / span**2, 0.0)
-        jerk = np.where(inside, change * 60 * (1 - 6 * s + 6 * s**2) / span**3, 0.0)
-        return length, rate, acceleration, jerk
+        c = self._coefficients(
+            self.start_length, self.final_length, span, self.initial_rate, self.initial_acceleration
+        )
+        length = c[0] + s * (c[1] + s * (c[2] + s * (c[3] + s * (c[4] + s * c[5]))))
+        length = np.where(raw < 0, self.start_length, length)
+        first = c[1] + s * (2 * c[2] + s * (3 * c[3] + s * (4 * c[4] + s * 5 * c[5])))
+        second = 2 * c[2] + s * (6 * c[3] + s * (12 * c[4] + s * 20 * c[5]))
+        third = 6 * c[3] + s * (24 * c[4] + s * 60 * c[5])
+        return (
+            length,
+            np.where(inside, first / span, 0.0),
+            np.where(inside, second / span**2, 0.0),
+            np.where(inside, third / span**3, 0.0),
+        )
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)

@@ -27,15 +27,12 @@ that long runs show progress and a failure keeps what was computed before it.
 
 from __future__ import annotations
 
-import atexit
 import contextlib
-import functools
 import io
 import itertools
 import math
 import os
 import re
-import shutil
 import sys
 import tempfile
 import time
@@ -46,6 +43,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from tssopt.compiled import jit_options, jit_workspace
 from tssopt.laws import Inputs
 from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
 from tssopt.params import SystemParameters
@@ -159,35 +157,8 @@ class IntegratorOptions:
                 abstolv=[self.atol] * n_states + [self.algebraic_atol] * n_algebraic,
             )
         if self.jit:
-            options.update(
-                jit=True,
-                compiler="shell",
-                jit_name="tssopt_jit",
-                jit_cleanup=False,
-                jit_options={"flags": ["-O2"], "directory": _jit_directory(), "cleanup": False},
-            )
+            options.update(jit_options(("-O2",)))
         return options
-
-
-@functools.lru_cache(maxsize=1)
-def _jit_directory() -> str:
-    """A private temporary directory for generated C code, removed when Python exits."""
-    directory = tempfile.mkdtemp(prefix="tssopt-jit-")
-    atexit.register(shutil.rmtree, directory, ignore_errors=True)
-    return directory
-
-
-@contextlib.contextmanager
-def _working_directory(path: str | None):
-    if path is None:
-        yield
-        return
-    previous = os.getcwd()
-    os.chdir(path)
-    try:
-        yield
-    finally:
-        os.chdir(previous)
 
 
 @dataclass(frozen=True)
@@ -254,7 +225,7 @@ def _integrator(model, inputs, grid: tuple, options: IntegratorOptions, initial_
         plugin_options = options.plugin_options(layout.n_states, n_algebraic, initial_rates)
         try:
             # CasADi writes some generated C next to the working directory: build there.
-            with _working_directory(_jit_directory() if options.jit else None):
+            with jit_workspace(options.jit):
                 integrator = ca.integrator(
                     "tether_array", plugin, dae, 0.0, list(grid), plugin_options
                 )
