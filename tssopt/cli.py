@@ -66,6 +66,26 @@ def _parser() -> argparse.ArgumentParser:
         "--force", action="store_true", help="write into OUTDIR even if it holds earlier results"
     )
     run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    solve = commands.add_parser(
+        "solve",
+        help="optimise a deployment/retrieval by direct collocation (IPOPT)",
+        description="Optimise PROBLEM.yaml's manoeuvre (its optimize: section), verify the "
+        "optimum by re-simulation and compare it with the sine law.",
+    )
+    solve.add_argument("problem", type=Path, help="problem file (YAML) with an optimize section")
+    solve.add_argument(
+        "-o", "--output", type=Path, default=None, help="output directory (default: out/NAME)"
+    )
+    solve.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help="override a value of the file, e.g. --set optimize.mesh.intervals=200",
+    )
+    solve.add_argument("--force", action="store_true", help="overwrite earlier results in OUTDIR")
+    solve.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     paper = commands.add_parser(
         "reproduce",
         help="reproduce every number of Kumar & Yasaka (2005)",
@@ -186,6 +206,40 @@ def _simulate(arguments) -> int:
     return EXIT_OK
 
 
+def _solve(arguments) -> int:
+    from tssopt.solve import SOLVE_FILES, OptimizationError, optimize, settings_of, write_solution
+
+    try:
+        problem = load_problem(arguments.problem, arguments.overrides)
+    except ProblemError as error:
+        raise _BadInput([f"{arguments.problem}: {line}" for line in error.problems]) from None
+    if problem.optimize is None:
+        raise _BadInput(
+            [f"{arguments.problem}: optimize: required key is missing (see docs/optimize.md)"]
+        )
+    directory = _output_directory(problem, arguments.output, arguments.force, SOLVE_FILES)
+    started = time.perf_counter()
+
+    def log(message: str) -> None:
+        if not arguments.quiet:
+            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+
+    try:
+        settings, guess = settings_of(problem)
+        report = optimize(problem, settings, guess=guess, verbose=not arguments.quiet, log=log)
+    except OptimizationError as error:
+        raise _BadInput([f"{arguments.problem}: {error}"]) from None
+    except EquilibriumError as error:
+        raise _BadInput([f"{arguments.problem}: initial.spin_rate: {error}"]) from None
+    write_solution(report, problem, directory)
+    stream = sys.stdout if report.status == "optimal" else sys.stderr
+    print(f"{report.status}: {report.message}", file=stream)
+    for warning in report.warnings:
+        print(f"warning: {warning}", file=stream)
+    print(f"wrote {directory}/ in {time.perf_counter() - started:.1f} s", file=stream)
+    return EXIT_OK if report.status == "optimal" else EXIT_FAILED
+
+
 REPRODUCE_FILES = ("claims.csv", "report.md", "report.html")
 
 
@@ -232,6 +286,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _simulate(arguments)
         if arguments.command == "reproduce":
             return _reproduce(arguments)
+        if arguments.command == "solve":
+            return _solve(arguments)
     except _BadInput as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)

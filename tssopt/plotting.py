@@ -13,7 +13,13 @@ import numpy as np
 
 from tssopt.trajectory import Trajectory
 
-__all__ = ["plot_attitude", "plot_paper_figure", "plot_tethers", "plot_trajectory"]
+__all__ = [
+    "plot_attitude",
+    "plot_paper_figure",
+    "plot_profiles",
+    "plot_tethers",
+    "plot_trajectory",
+]
 
 
 def _labelled(trajectories: Sequence[Trajectory], labels: Sequence[str] | None):
@@ -126,6 +132,30 @@ def plot_paper_figure(trajectories: Sequence[Trajectory], labels: Sequence[str],
                 axis.set_ylabel(axis_label)
         axes[0, column].set_title(label, fontsize=9)
         axes[-1, column].set_xlabel("orbits")
+    if title:
+        figure.suptitle(title)
+    return figure
+
+
+def plot_profiles(report, title: str = ""):
+    """l0, l0' and l0" of the optimal profile against the sine law, per tether."""
+    figure, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    result = report.result
+    theta = np.linspace(result.theta[0], result.theta[-1], 2000)
+    orbits = theta / (2 * np.pi)
+    for j, (law, sine) in enumerate(
+        zip(result.profile_laws(), report.manoeuvre.sine_laws(), strict=True), start=1
+    ):
+        optimal = law.evaluate(theta)
+        baseline = sine.derivatives(theta)[:3]
+        for axis, a, b in zip(axes, optimal, baseline, strict=True):
+            axis.plot(orbits, a, lw=0.9, label=f"optimal, tether {j}")
+            axis.plot(orbits, b, lw=0.9, ls="--", label=f"sine law, tether {j}")
+    for axis, name in zip(axes, ("l0", "l0'", 'l0"'), strict=True):
+        axis.set_ylabel(name)
+        axis.grid(True, lw=0.3)
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("orbits")
     if title:
         figure.suptitle(title)
     return figure

@@ -224,6 +224,80 @@ class SimulateSpec(_Spec):
     jit: bool = False
 
 
+_GAIN_NAMES = ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi", "mu_l", "nu_l")
+_OBJECTIVE_NAMES = ("attitude", "peak", "residual", "effort", "offset_motion", "time", "spin")
+
+
+def _bounds_pair(value: Any) -> tuple[float, float]:
+    numbers = _number_or_list(value)
+    if len(numbers) != 2 or not numbers[0] <= numbers[1]:
+        raise ValueError("expected [low, high] with low <= high")
+    return numbers
+
+
+Bounds = Annotated[tuple[float, float], BeforeValidator(_bounds_pair)]
+
+
+class ConstraintsSpec(_Spec):
+    min_strain: Number | None = Field(default=1e-6, ge=0)
+    min_tension: Number | None = Field(default=None, ge=0)
+    spin_margin: Number | None = Field(default=0.1, ge=0)
+    max_rate: Number | None = Field(default=None, gt=0)
+    max_acceleration: Number | None = Field(default=None, gt=0)
+    max_jerk: Number | None = Field(default=None, gt=0)
+    max_attitude_deg: Number | None = Field(default=None, gt=0)
+
+
+class BoundarySpec(_Spec):
+    initial_rate: Literal["law", "free"] | Number = "law"
+    initial_acceleration: Literal["free"] | Number = 0.0
+    final_rate: Literal["free"] | Number = 0.0
+    final_acceleration: Literal["free"] | Number = 0.0
+
+
+class DurationSpec(_Spec):
+    min: Number = Field(default=0.01, gt=0)
+    max: Number = Field(default=2.0, gt=0)
+
+
+class MeshSpec(_Spec):
+    intervals: int = Field(default=100, ge=2, le=20000)
+    degree: int = Field(default=3, ge=1, le=9)
+    points: Literal["radau", "legendre"] = "radau"
+    grading: Literal["spin", "uniform"] = "spin"
+
+
+class RefineSpec(_Spec):
+    tolerance: Number = Field(default=1e-4, gt=0)
+    rounds: int = Field(default=4, ge=0, le=20)
+    max_intervals: int = Field(default=1500, ge=2)
+
+
+class AttitudeWeightsSpec(_Spec):
+    chi: Number = Field(default=1.0, ge=0)
+    phi: Number = Field(default=1.0, ge=0)
+    gamma: Number = Field(default=1.0, ge=0)
+    eta: Number = Field(default=1.0, ge=0)
+
+
+class OptimizeSpec(_Spec):
+    """The ``optimize:`` section (``tssopt solve``); see docs/optimize.md."""
+
+    free: list[Literal["profile", "offset_gains", "tension_gains", "duration"]] = ["profile"]
+    objective: dict[str, Number] = Field(default_factory=lambda: {"attitude": 1.0, "effort": 1e-3})
+    attitude_weights: AttitudeWeightsSpec = AttitudeWeightsSpec()
+    target_spin_rate: Number | None = None
+    constraints: ConstraintsSpec = ConstraintsSpec()
+    boundary: BoundarySpec = BoundarySpec()
+    duration: DurationSpec = DurationSpec()
+    gains: dict[str, Bounds] = Field(default_factory=dict)
+    horizon: Number | None = Field(default=None, gt=0)
+    mesh: MeshSpec = MeshSpec()
+    refine: RefineSpec = RefineSpec()
+    guess: str = "smooth"
+    solver: dict[str, Any] = Field(default_factory=dict)
+
+
 class ProblemSpec(_Spec):
     name: str = Field(min_length=1)
     description: str = ""
@@ -233,7 +307,7 @@ class ProblemSpec(_Spec):
     tethers: list[TetherSpec] = Field(min_length=1)
     control: ControlSpec = ControlSpec()
     simulate: SimulateSpec = SimulateSpec()
-    optimize: dict | None = None
+    optimize: OptimizeSpec | None = None
 
 
 # --- the validated problem ----------------------------------------------------------------
@@ -286,7 +360,8 @@ class Problem:
     options: IntegratorOptions
     spec: dict = field(repr=False)
     source: Path | None = None
-    optimize: dict | None = field(default=None, repr=False)
+    optimize: OptimizeSpec | None = field(default=None, repr=False)
+    base: Path | None = None
 
     def theta(self) -> np.ndarray:
         """The sample true anomalies [rad] of the run."""
@@ -520,6 +595,8 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         _length_law(t, k if len(tether_specs) > 1 else 0, length_unit, base, problems)
         for k, t in enumerate(tether_specs)
     ]
+    if spec.optimize is not None:
+        _check_optimize(spec.optimize, base, problems)
     gains = spec.control.offset
     controlled = any(getattr(gains, k) for k in ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi"))
     if system is not None and controlled and np.any(system.offset_lengths == 0):
@@ -557,7 +634,51 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         spec=spec.model_dump(by_alias=True, exclude_none=True),
         source=source,
         optimize=spec.optimize,
+        base=base,
     )
+
+
+def _check_optimize(spec: OptimizeSpec, base: Path | None, problems: list) -> None:
+    """Cross-key checks of the optimize section (types and ranges are the schema's)."""
+    for name, weight in spec.objective.items():
+        if name not in _OBJECTIVE_NAMES:
+            problems.append(
+                f"optimize.objective.{name}: unknown term; allowed: {', '.join(_OBJECTIVE_NAMES)}"
+            )
+        elif weight < 0:
+            problems.append(f"optimize.objective.{name}: {weight!r} must be >= 0")
+    if not any(spec.objective.values()):
+        problems.append("optimize.objective: every weight is zero; give at least one term")
+    if spec.objective.get("spin") and spec.target_spin_rate is None:
+        problems.append("optimize.target_spin_rate: required by the spin objective term")
+    if spec.objective.get("time") and "duration" not in spec.free:
+        problems.append("optimize.objective.time: needs 'duration' in optimize.free")
+    if "duration" in spec.free and spec.horizon is not None:
+        problems.append("optimize.horizon: with a free duration the window is the manoeuvre")
+    for name in spec.gains:
+        if name not in _GAIN_NAMES:
+            problems.append(
+                f"optimize.gains.{name}: unknown gain; allowed: {', '.join(_GAIN_NAMES)}"
+            )
+    for name, (low, _) in spec.gains.items():
+        if low < 0:
+            problems.append(f"optimize.gains.{name}: lower bound {low!r} must be >= 0")
+    if spec.duration.min > spec.duration.max:
+        problems.append(
+            f"optimize.duration: min {spec.duration.min!r} exceeds max {spec.duration.max!r}"
+        )
+    if spec.guess not in ("sine", "smooth"):
+        path = Path(spec.guess)
+        if not path.is_absolute() and base is not None:
+            path = base / path
+        if not path.is_file():
+            problems.append(
+                f"optimize.guess: {spec.guess!r} is neither sine, smooth nor a readable "
+                "profile file"
+            )
+    constraints = spec.constraints
+    if constraints.min_strain is not None and constraints.min_tension is not None:
+        problems.append("optimize.constraints: give min_strain or min_tension, not both")
 
 
 def _system(spec: ProblemSpec, problems: list):

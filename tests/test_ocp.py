@@ -1,0 +1,88 @@
+"""The collocation transcription: exact derivatives, local errors, mesh refinement."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from tssopt import ocp
+from tssopt.problem import load_problem
+from tssopt.solve import _initial_guess, manoeuvre_of
+
+PROBLEMS = "problems"
+
+
+@pytest.fixture(scope="module")
+def fig5():
+    return load_problem(f"{PROBLEMS}/fig5.yaml")
+
+
+CONFIGURATIONS = {
+    "profile, attitude and peak": {"weights": {"attitude": 1.0, "peak": 1.0}},
+    "free gains": {"free_offset_gains": True, "free_tension_gains": True},
+    "free duration, every term": {
+        "free_duration": True,
+        "free_offset_gains": True,
+        "weights": {
+            "attitude": 1.0,
+            "time": 1.0,
+            "effort": 0.1,
+            "residual": 1.0,
+            "offset_motion": 0.5,
+            "spin": 1.0,
+        },
+        "target_spin_rate": 10.0,
+        "horizon": None,
+    },
+}
+
+
+@pytest.mark.parametrize("name", CONFIGURATIONS)
+def test_assembled_derivatives_equal_casadi_ad(fig5, name):
+    """grad f, jac g and the Hessian of the Lagrangian, assembled point by point, equal
+    CasADi's automatic derivatives of the same NLP at a perturbed point."""
+    settings = ocp.OcpSettings(intervals=3, jit=False, **CONFIGURATIONS[name])
+    manoeuvre = manoeuvre_of(fig5, settings)
+    mesh = ocp.Mesh(breakpoints=np.linspace(0.0, 1.0, 4), end=3)
+    guess, _ = _initial_guess("smooth", manoeuvre, settings, mesh, fig5.initial_state(), None)
+    nlp = ocp.Transcription(manoeuvre, settings, mesh, guess)
+    rng = np.random.default_rng(0)
+    w = nlp.w0 * (1 + 0.01 * rng.standard_normal(nlp.w0.size)) + 1e-3 * rng.standard_normal(
+        nlp.w0.size
+    )
+    lam = rng.standard_normal(nlp.g.numel())
+    sigma = 0.7
+    p = ca.DM.zeros(0)
+    jacobian = ca.Function("j", [nlp.w], [ca.jacobian(nlp.g, nlp.w)])
+    gradient = ca.Function("g", [nlp.w], [ca.gradient(nlp.f, nlp.w)])
+    lagrangian = sigma * nlp.f + ca.dot(ca.DM(lam), nlp.g)
+    hessian = ca.Function("h", [nlp.w], [ca.triu(ca.hessian(lagrangian, nlp.w)[0])])
+
+    def dense(m):
+        return np.asarray(ca.densify(m))
+
+    pairs = {
+        "jac_g": (dense(nlp.jac_g(w, p)[1]), dense(jacobian(w))),
+        "grad_f": (dense(nlp.grad_f(w, p)[1]).ravel(), dense(gradient(w)).ravel()),
+        "hess_lag": (dense(nlp.hess_lag(w, p, sigma, lam)), dense(hessian(w))),
+    }
+    for label, (assembled, automatic) in pairs.items():
+        assert np.any(automatic != 0), label
+        scale = np.max(np.abs(automatic))
+        np.testing.assert_allclose(assembled, automatic, rtol=0, atol=1e-11 * scale, err_msg=label)
+
+
+def test_refine_mesh_splits_where_the_error_is_and_respects_the_limit():
+    mesh = ocp.Mesh(breakpoints=np.linspace(0.0, 1.0, 6), end=4)
+    errors = np.array([1e-3, 1e-6, 2e-4, 1e-6, 1e-8])
+    refined = ocp.refine_mesh(mesh, errors, tolerance=1e-4, degree=3, limit=100)
+    # (1e-3/1e-4)^(1/4) = 1.78 -> 2 parts; 2e-4 -> 2 parts; the others stay.
+    assert refined.intervals == 7
+    np.testing.assert_allclose(refined.breakpoints[:3], [0.0, 0.1, 0.2])
+    assert refined.end == 6  # the manoeuvre's end stays a mesh point
+    np.testing.assert_allclose(refined.breakpoints[refined.end], 0.8)
+    many = ocp.refine_mesh(mesh, np.array([1e4, 1e-6, 1.0, 1e-6, 1e-8]), 1e-4, 3, limit=100)
+    assert many.intervals == 8 + 1 + 8 + 1 + 1  # capped at 8 parts
+    limited = ocp.refine_mesh(mesh, np.array([1e4, 1e-6, 1.0, 1e-6, 1e-8]), 1e-4, 3, limit=12)
+    assert limited.intervals == 12
+    # The worst interval keeps its split; the lesser one gives up first.
+    assert np.diff(limited.breakpoints)[0] == pytest.approx(0.2 / 8)
