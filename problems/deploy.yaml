@@ -29,9 +29,13 @@ control:
   tension: {mu_l: 10.0, nu_l: 0.002}
 simulate: {orbits: 1.0, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)
-  free: [profile, offset_gains, tension_gains]
-  objective: {attitude: 1.0, effort: 1.0e-2}   # each term relative to its reference
+  # Stage 1 of Fig. 3's design: the offset and tension gains for the paper's sine law.
+  # Stage 2, the profile for these gains, is problems/deploy_profile.yaml. (Profile and
+  # gains at once diverge from the first IPOPT step on this problem: measured.)
+  free: [offset_gains, tension_gains]
+  objective: {attitude: 1.0}
+  attitude_weights: {chi: 1.0, phi: 1.0, gamma: 0.0, eta: 0.0}   # offsets torque pitch and roll only
   constraints: {min_strain: 1.0e-6, spin_margin: 0.1}
+  gains: {mu_phi: [0.001, 0.5]}   # the default floor 0.01 is above this file's mu_phi
   mesh: {intervals: 150, degree: 3}
-  refine: {tolerance: 1.0e-4, rounds: 2}
-  guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)
+  refine: {tolerance: 1.0e-3, rounds: 2}

@@ -34,5 +34,5 @@ optimize:                     # tssopt solve (docs/optimize.md)
   constraints: {min_strain: 1.0e-6, spin_margin: 0.1, max_rate: 5000.0}
   duration: {min: 0.01, max: 0.5}
   mesh: {intervals: 100, degree: 3}
-  refine: {tolerance: 1.0e-4, rounds: 1}
+  refine: {tolerance: 1.0e-4, rounds: 3}
   guess: smooth

@@ -26,6 +26,10 @@ optimize:                     # tssopt solve (docs/optimize.md)
   objective: {attitude: 1.0, effort: 1.0e-2}   # each term relative to its reference
   attitude_weights: {chi: 1.0, phi: 1.0, gamma: 0.0, eta: 0.0}   # offsets torque pitch and roll only
   constraints: {min_strain: 1.0e-6, spin_margin: 0.1}
+  # Narrower than the defaults (10x the paper's gains): with those, the closed-loop pitch and
+  # roll modes of three bodies are not resolved by the initial mesh and IPOPT diverges from
+  # its first step (measured); 2.5-5x the paper's gains converges in 57 iterations.
+  gains: {mu_alpha: [0.05, 0.5], nu_alpha: [0.0, 3.0], mu_phi: [0.01, 0.2], nu_phi: [0.0, 15.0]}
   mesh: {intervals: 100, degree: 3}
   refine: {tolerance: 1.0e-4, rounds: 4}
   guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)

@@ -6,6 +6,7 @@ import pytest
 
 from tssopt import ocp
 from tssopt.problem import load_problem
+from tssopt.simulate import IntegratorOptions, simulate
 from tssopt.solve import _initial_guess, manoeuvre_of
 
 PROBLEMS = "problems"
@@ -86,3 +87,45 @@ def test_refine_mesh_splits_where_the_error_is_and_respects_the_limit():
     assert limited.intervals == 12
     # The worst interval keeps its split; the lesser one gives up first.
     assert np.diff(limited.breakpoints)[0] == pytest.approx(0.2 / 8)
+
+
+def test_collocation_error_falls_at_the_order_of_radau_collocation():
+    """The collocated end state against an IDAS run of the same inputs: as the intervals
+    double, the difference falls by 2^p with p >= 3 (Radau IIA with 3 points: order 5 at
+    mesh points for smooth problems, 4 with the stiff order reduction; measured 4.3, 3.5).
+
+    The profile is the sine law (nothing free: the NLP only solves the collocation
+    equations). The tether is softened to C = 1e6 so its axial vibration is resolved by
+    these meshes; with C = 1e8 that mode (~1e4 rad/rad) is damped by the scheme, not
+    resolved, and the difference does not fall until the mesh resolves it.
+    """
+    problem = load_problem(f"{PROBLEMS}/fig5.yaml", ["system.C=1e6"])
+    errors = []
+    for intervals in (20, 40, 80):
+        settings = ocp.OcpSettings(
+            intervals=intervals,
+            free_profile=False,
+            jit=False,
+            grading="uniform",
+            weights={"attitude": 1.0},
+        )
+        manoeuvre = manoeuvre_of(problem, settings)
+        mesh = ocp.initial_mesh(manoeuvre, settings)
+        guess, _ = _initial_guess("sine", manoeuvre, settings, mesh, problem.initial_state(), None)
+        result, transcription, _ = ocp.solve_collocation(manoeuvre, settings, mesh, guess)
+        assert result.success, result.status
+        replay = simulate(
+            manoeuvre.system,
+            manoeuvre.initial_state,
+            np.array([manoeuvre.theta_start, result.theta[-1]]),
+            inputs=manoeuvre.inputs(result.profile_laws(), result.gains),
+            options=IntegratorOptions(rtol=1e-11, atol=1e-13),
+        )
+        transform = ocp.relative_coordinates(transcription.layout)
+        collocated = transform @ result.states[-1]
+        simulated = transform @ replay.states[-1]
+        scale = np.maximum(np.abs(transform @ result.states.T).max(axis=1), 1e-6)
+        errors.append(np.max(np.abs(collocated - simulated) / scale))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert errors[-1] < 1e-5, errors
+    assert np.all(orders >= 3.0), (errors, orders)

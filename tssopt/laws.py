@@ -380,6 +380,15 @@ class PiecewiseCubicLaw:
             c + s * d,
         )
 
+    def derivatives(self, theta) -> tuple[np.ndarray, ...]:
+        """Numeric (l0, l0', l0", jerk) at θ, the interface of the other laws."""
+        k = np.clip(
+            np.searchsorted(self.mesh, np.asarray(theta, dtype=float), side="right") - 1,
+            0,
+            self.jerk.size - 1,
+        )
+        return (*self.evaluate(theta), self.jerk[k])
+
     def parameter_values(self) -> np.ndarray:
         return np.zeros(0)
 

@@ -250,8 +250,11 @@ class CollocationResult:
     stats: dict
     interval_errors: np.ndarray | None = None
 
-    def profile_laws(self) -> tuple[PiecewiseCubicLaw, ...]:
-        """The optimal length profile of every tether, exactly, for replay."""
+    def profile_laws(self) -> tuple:
+        """The optimal length profile of every tether, exactly, for replay (the given laws
+        when the profile was not free)."""
+        if self.given_laws is not None:
+            return self.given_laws
         mesh_theta = self.mesh_theta
         laws = []
         n_tethers = self.jerk.shape[1]
@@ -272,6 +275,7 @@ class CollocationResult:
         return tuple(laws)
 
     mesh_theta: np.ndarray = field(default=None)
+    given_laws: tuple | None = None
     interval_start_index: np.ndarray = field(default=None)
 
 
@@ -694,8 +698,8 @@ class Transcription:
             target = "ydot" if block == "Y" else "pdot"
             for p in range(n_c):
                 k, r = interval_of[p], local_of[p]
-                if block == "P" and k >= mesh.end:
-                    continue  # the held profile is fixed by bounds
+                if block == "P" and (k >= mesh.end or not settings.free_profile):
+                    continue  # a held or given profile is fixed by bounds
                 for i in range(height):
                     for m in np.flatnonzero(self.C[:, r - 1]):
                         L_rows.append(row)
@@ -706,7 +710,7 @@ class Transcription:
                     B_vals.append(-widths[k])
                     row += 1
         for block, height in (("Y", nx), ("P", 3 * nt)):
-            for k in range(N if block == "Y" else mesh.end):
+            for k in range(N if block == "Y" else mesh.end if settings.free_profile else 0):
                 for i in range(height):
                     for m in np.flatnonzero(self.D):
                         L_rows.append(row)
@@ -930,6 +934,7 @@ class Transcription:
 
         lbw = np.full(n_w, -np.inf)
         ubw = np.full(n_w, np.inf)
+        self._given_profile, self._given_jerk = guess["profile"], guess["jerk"]
         self._bounds(lbw, ubw, nominal)
         self.lbw, self.ubw = lbw, ubw
         self.w0 = self._pack(guess) / nominal["w"]
@@ -1060,7 +1065,12 @@ class Transcription:
             if settings.max_jerk is not None:
                 bound_row("U", j, -settings.max_jerk, settings.max_jerk, range(self.mesh.end))
             if not settings.free_profile:
-                raise ValueError("free_profile = False is handled by the caller (gains only)")
+                # The problem's own law (gains only): its values at every point, by bounds.
+                for row in range(3 * j, 3 * j + 3):
+                    for column in range(n_points):
+                        fix("P", row, column, self._given_profile[row, column])
+                for k in range(self.mesh.intervals):
+                    fix("U", j, k, self._given_jerk[j, k])
         if settings.max_attitude is not None:
             limit = settings.max_attitude
             rows = [layout.alpha(i) for i in range(layout.n_bodies)]
@@ -1362,6 +1372,7 @@ def _result(transcription, w_scaled, stats, solve_time, build_time) -> Collocati
         variables=w_scaled,
         stats={k: v for k, v in stats.items() if isinstance(v, int | float | str | bool)},
         mesh_theta=theta[starts],
+        given_laws=None if settings.free_profile else manoeuvre.sine_laws(),
         interval_start_index=starts,
     )
 

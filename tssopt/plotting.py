@@ -146,7 +146,7 @@ def plot_profiles(report, title: str = ""):
     for j, (law, sine) in enumerate(
         zip(result.profile_laws(), report.manoeuvre.sine_laws(), strict=True), start=1
     ):
-        optimal = law.evaluate(theta)
+        optimal = law.derivatives(theta)[:3]
         baseline = sine.derivatives(theta)[:3]
         for axis, a, b in zip(axes, optimal, baseline, strict=True):
             axis.plot(orbits, a, lw=0.9, label=f"optimal, tether {j}")

@@ -651,6 +651,11 @@ def _check_optimize(spec: OptimizeSpec, base: Path | None, problems: list) -> No
         problems.append("optimize.objective: every weight is zero; give at least one term")
     if spec.objective.get("spin") and spec.target_spin_rate is None:
         problems.append("optimize.target_spin_rate: required by the spin objective term")
+    if not spec.free:
+        problems.append(
+            "optimize.free: nothing to optimise; list any of profile, offset_gains, "
+            "tension_gains, duration"
+        )
     if spec.objective.get("time") and "duration" not in spec.free:
         problems.append("optimize.objective.time: needs 'duration' in optimize.free")
     if "duration" in spec.free and spec.horizon is not None:

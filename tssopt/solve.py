@@ -73,6 +73,14 @@ class OptimizationReport:
         return self.status in ("optimal", "acceptable")
 
 
+def problem_gains(problem: Problem) -> dict[str, float]:
+    """The six gains of eq. (17) in the problem (0 for a controller it does not use)."""
+    gains = {name: 0.0 for name in ocp.GAINS}
+    gains.update(getattr(problem.inputs.offsets, "gains", {}))
+    gains.update(getattr(problem.inputs.tension, "gains", {}))
+    return gains
+
+
 def manoeuvre_of(problem: Problem, settings: ocp.OcpSettings) -> ocp.Manoeuvre:
     """The manoeuvre to optimise: the problem's sine laws, gains and initial spin."""
     laws = problem.inputs.lengths
@@ -113,9 +121,7 @@ def manoeuvre_of(problem: Problem, settings: ocp.OcpSettings) -> ocp.Manoeuvre:
                     f"holds after the manoeuvre ({duration / TWO_PI:g} of "
                     f"{horizon / TWO_PI:g} orbits), so it must end at rest (0)"
                 )
-    gains = {name: 0.0 for name in ocp.GAINS}
-    gains.update(getattr(problem.inputs.offsets, "gains", {}))
-    gains.update(getattr(problem.inputs.tension, "gains", {}))
+    gains = problem_gains(problem)
     saturation = getattr(problem.inputs.offsets, "saturation", 0.9)
     system = problem.system
     layout = build_model(system.n_bodies).layout
@@ -176,27 +182,11 @@ def _file_laws(path: Path, n_tethers: int) -> tuple:
             ) from None
         jerk = np.diff(acceleration) / np.diff(theta)
         laws.append(
-            _TabulatedProfile(
-                PiecewiseCubicLaw(
-                    mesh=theta, length=length, rate=rate, acceleration=acceleration, jerk=jerk
-                )
+            PiecewiseCubicLaw(
+                mesh=theta, length=length, rate=rate, acceleration=acceleration, jerk=jerk
             )
         )
     return tuple(laws)
-
-
-@dataclass(frozen=True)
-class _TabulatedProfile:
-    """A PiecewiseCubicLaw with the ``derivatives`` interface of the other laws."""
-
-    law: PiecewiseCubicLaw
-
-    def derivatives(self, theta):
-        length, rate, acceleration = self.law.evaluate(theta)
-        k = np.clip(
-            np.searchsorted(self.law.mesh, theta, side="right") - 1, 0, self.law.jerk.size - 1
-        )
-        return length, rate, acceleration, self.law.jerk[k]
 
 
 def _guess_laws(kind, manoeuvre: ocp.Manoeuvre):
@@ -216,7 +206,7 @@ def _guess_laws(kind, manoeuvre: ocp.Manoeuvre):
         )
         return smooth, smooth
     table = _file_laws(Path(kind), manoeuvre.n_tethers)
-    return tuple(t.law for t in table), table
+    return table, table
 
 
 def _initial_guess(
@@ -274,7 +264,7 @@ def _warm_guess(result: ocp.CollocationResult, manoeuvre, settings, mesh, refere
         raise OptimizationError(
             f"mesh refinement: the IDAS run of the last optimum failed: {trajectory.message}"
         )
-    profile = np.column_stack([np.column_stack(law.evaluate(theta)) for law in laws])
+    profile = _profile_from_laws(laws, theta)
     middle = 0.5 * (mesh.breakpoints[:-1] + mesh.breakpoints[1:])
     old = result.mesh.breakpoints
     k_mid = np.clip(np.searchsorted(old, middle, side="right") - 1, 0, result.mesh.intervals - 1)
@@ -648,6 +638,33 @@ def metrics_side_by_side(report: OptimizationReport) -> dict:
     }
 
 
+def _check_start_gains(problem: Problem, spec, gain_bounds) -> None:
+    """Free gains start from the problem's: they must lie within their bounds.
+
+    IPOPT would move them into the bounds silently, away from the simulated guess (measured
+    on Fig. 3, mu_phi = 0.001 below the floor 0.01: primal infeasibility 99 instead of 4 at
+    the start, and no convergence).
+    """
+    free = []
+    if "offset_gains" in spec.free:
+        free += [("offset", name) for name in ocp.OFFSET_GAINS]
+    if "tension_gains" in spec.free:
+        free += [("tension", name) for name in ocp.TENSION_GAINS]
+    gains = problem_gains(problem)
+    problems = []
+    for group, name in free:
+        low, high = gain_bounds[name]
+        value = gains[name]
+        if not low <= value <= high:
+            problems.append(
+                f"control.{group}.{name} = {value:g} is where the optimisation starts, but "
+                f"optimize.gains.{name} allows [{low:g}, {high:g}]: start inside the bounds "
+                f"or state your own bounds (optimize.gains.{name}: [low, high])"
+            )
+    if problems:
+        raise OptimizationError("; ".join(problems))
+
+
 def settings_of(problem: Problem) -> tuple[ocp.OcpSettings, str]:
     """OcpSettings and the guess from the problem's ``optimize:`` section (validated)."""
     spec = problem.optimize
@@ -661,6 +678,7 @@ def settings_of(problem: Problem) -> tuple[ocp.OcpSettings, str]:
 
     gain_bounds = dict(ocp.DEFAULT_GAIN_BOUNDS)
     gain_bounds.update({name: tuple(bounds) for name, bounds in spec.gains.items()})
+    _check_start_gains(problem, spec, gain_bounds)
     horizon = spec.horizon
     if horizon is None and "duration" not in spec.free:
         horizon = problem.orbits
@@ -668,8 +686,14 @@ def settings_of(problem: Problem) -> tuple[ocp.OcpSettings, str]:
     if guess not in ("sine", "smooth"):
         path = Path(guess)
         guess = str(path if path.is_absolute() or problem.base is None else problem.base / path)
+    if "profile" not in spec.free and "duration" in spec.free:
+        raise OptimizationError(
+            "optimize.free: a free duration needs a free profile (add 'profile' to free)"
+        )
+    if "profile" not in spec.free:
+        guess = "sine"  # the problem's own law is the profile: gains only
     settings = ocp.OcpSettings(
-        free_profile=True,
+        free_profile="profile" in spec.free,
         free_offset_gains="offset_gains" in spec.free,
         free_tension_gains="tension_gains" in spec.free,
         free_duration="duration" in spec.free,
@@ -722,12 +746,11 @@ def profile_columns(report: OptimizationReport) -> dict:
     columns = {"theta": theta, "orbits": theta / TWO_PI}
     laws = result.profile_laws()
     for j, law in enumerate(laws, start=1):
-        length, rate, acceleration = law.evaluate(theta)
-        k = np.clip(np.searchsorted(law.mesh, theta, side="right") - 1, 0, law.jerk.size - 1)
+        length, rate, acceleration, jerk = law.derivatives(theta)
         columns[f"l0_{j}"] = length
         columns[f"dl0_{j}"] = rate
         columns[f"ddl0_{j}"] = acceleration
-        columns[f"dddl0_{j}"] = law.jerk[k]
+        columns[f"dddl0_{j}"] = jerk
     return columns
 
 
