@@ -1,0 +1,131 @@
+"""``tssopt solve``: the bundled designs, their verification, and what goes wrong clearly.
+
+The fast tests solve Fig. 5's retrieval on a coarse mesh; the ``slow`` ones run the
+bundled problem files as shipped and check the claims of docs/optimize.md.
+"""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tssopt.cli import main
+from tssopt.problem import ProblemError, load_problem
+from tssopt.results import read_csv
+from tssopt.solve import SOLVE_FILES, OptimizationError, settings_of
+
+PROBLEMS = Path(__file__).parent.parent / "problems"
+PAPER_STEADY_STATE_DEG = {"chi": 2.5e-3, "phi": 1.5e-4, "gamma": 3.5e-3, "eta": 2.2e-4}
+
+
+def solve(*arguments):
+    return main(["solve", *map(str, arguments)])
+
+
+def summary_of(directory: Path) -> dict:
+    return json.loads((directory / "summary.json").read_text())
+
+
+def test_start_gains_outside_their_bounds_are_named(tmp_path):
+    problem = load_problem(PROBLEMS / "deploy.yaml", ["optimize.gains.mu_phi=[0.01, 0.5]"])
+    with pytest.raises(
+        OptimizationError, match=r"control\.offset\.mu_phi = 0\.001 .*\[0\.01, 0\.5\]"
+    ):
+        settings_of(problem)
+    out = tmp_path / "out"
+    code = solve(PROBLEMS / "deploy.yaml", "-o", out, "--set", "optimize.gains.mu_phi=[0.01,0.5]")
+    assert code == 2
+    assert not out.exists()
+
+
+def test_nothing_free_is_refused():
+    with pytest.raises(ProblemError, match=r"optimize\.free: nothing to optimise"):
+        load_problem(PROBLEMS / "retrieve_e005.yaml", ["optimize.free=[]"])
+
+
+def test_coarse_fig5_retrieval_beats_the_sine_law_and_is_verified(tmp_path):
+    out = tmp_path / "out"
+    code = solve(
+        PROBLEMS / "retrieve_e005.yaml",
+        "-o",
+        out,
+        "-q",
+        "--set",
+        "optimize.mesh.intervals=40",
+        "--set",
+        "optimize.refine.rounds=1",
+    )
+    assert code == 0
+    for name in SOLVE_FILES:
+        assert (out / name).stat().st_size > 0, name
+    summary = summary_of(out)
+    assert summary["status"] == "optimal"
+    totals = summary["objective"]["weighted_total"]
+    # The re-simulated optimum, not only the collocation value, beats the sine law.
+    assert totals["optimal"] < 0.2 * totals["baseline"]
+    assert totals["optimal"] == pytest.approx(totals["optimal_collocation"], rel=0.05)
+    assert summary["verification"]["constraints_hold"]
+    gains = summary["gains"]["optimal"]
+    assert gains["nu_phi"] > summary["gains"]["baseline"]["nu_phi"]
+    profile = read_csv(out / "profile.csv")
+    assert profile["l0_1"][0] == pytest.approx(1000.0)
+    assert profile["l0_1"][-1] == pytest.approx(500.0)
+    assert abs(profile["dl0_1"][-1]) < 1e-9  # ends at rest
+    optimal = read_csv(out / "optimal.csv")
+    baseline = read_csv(out / "baseline.csv")
+    assert optimal["orbits"][-1] == pytest.approx(baseline["orbits"][-1])
+    assert "strain_1" in optimal and "l0_1" in read_csv(out / "collocation.csv")
+    report = (out / "report.md").read_text()
+    assert "sine law" in report
+    # Nothing computed is overwritten without --force.
+    again = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q")
+    assert again == 2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["retrieve_e005", "retrieve3", "deploy", "deploy_profile"])
+def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
+    out = tmp_path / name
+    assert solve(PROBLEMS / f"{name}.yaml", "-o", out, "-q") == 0
+    summary = summary_of(out)
+    totals = summary["objective"]["weighted_total"]
+    assert summary["verification"]["constraints_hold"]
+    assert summary["verification"]["max_state_difference"] < 0.1
+    if name == "deploy_profile":
+        # Stage 2: the baseline already has stage 1's optimal gains.
+        assert totals["optimal"] < 0.95 * totals["baseline"]
+    else:
+        assert totals["optimal"] < totals["baseline"] / 3, totals
+    if name.startswith("deploy"):
+        # Fig. 3's steady state (the last half orbit), against the paper's figures.
+        satellite = summary["metrics"]["optimal"]["satellites"][0]["max_abs_deg_last_half"]
+        tether = summary["metrics"]["optimal"]["tethers"][0]
+        for angle in ("chi", "phi", "gamma"):
+            assert satellite[angle] < PAPER_STEADY_STATE_DEG[angle], angle
+        assert tether["max_abs_eta_deg_last_half"] < 1.05 * PAPER_STEADY_STATE_DEG["eta"]
+
+
+@pytest.mark.slow
+def test_minimum_time_deployment_is_shorter_than_the_papers(tmp_path):
+    out = tmp_path / "out"
+    assert solve(PROBLEMS / "deploy_min_time.yaml", "-o", out, "-q") == 0
+    summary = summary_of(out)
+    assert summary["verification"]["constraints_hold"]
+    assert summary["duration_orbits"]["baseline"] == pytest.approx(0.25)
+    assert summary["duration_orbits"]["optimal"] < 0.5 * 0.25
+    rate = read_csv(out / "profile.csv")["dl0_1"]
+    assert max(abs(rate)) <= 5000.0 * (1 + 1e-6)
+
+
+@pytest.mark.slow
+def test_deploying_too_far_is_reported_infeasible_with_the_reason(tmp_path, capsys):
+    """200 -> 4000 from β0' = 280: angular momentum leaves β' ≈ 0.7 < 1.1·√3 (eq. 10)."""
+    out = tmp_path / "out"
+    overrides = ["tethers.0.to=4000", "optimize.free=[profile]", "optimize.mesh.intervals=60"]
+    code = solve(PROBLEMS / "deploy.yaml", "-o", out, "-q", *[f"--set={o}" for o in overrides])
+    assert code == 1
+    message = capsys.readouterr().err
+    assert "cannot keep spinning" in message and "θ =" in message
+    summary = summary_of(out)  # what it has is written
+    assert summary["status"] in ("infeasible", "failed")
+    assert "cannot keep spinning" in summary["message"]
