@@ -2,6 +2,7 @@
 
     python benchmarks/run.py            # full: every case, tolerance ladder, 3 repeats
     python benchmarks/run.py --quick    # Fig. 3 only, a short ladder, 1 repeat
+    python benchmarks/run.py --only optimization   # one section; the other is kept
 
 Every figure is the median of the repeats (their spread is in results.json); ratios
 are measured side by side in the same run.
@@ -25,6 +26,7 @@ import scipy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import optimization
 import simulation
 
 import tssopt
@@ -141,6 +143,8 @@ def markdown(results: dict) -> str:
                 "on the ladder | — |"
             )
         lines.append("")
+    if "optimization" in results:
+        lines += optimization.markdown(results["optimization"])
     build = results["simulation"]["build_3_satellites"]
     lines += [
         "### Building the three-satellite model and integrator",
@@ -167,13 +171,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one case, short ladder, 1 repeat")
     parser.add_argument("--output", type=Path, default=HERE / "results.json")
+    parser.add_argument(
+        "--only",
+        choices=("simulation", "optimization"),
+        help="run one section and keep the other's last results from --output",
+    )
     arguments = parser.parse_args()
-    results = {
-        "machine": machine(),
-        "quick": arguments.quick,
-        "repeats": 1 if arguments.quick else 3,
-        "simulation": simulation_benchmarks(arguments.quick),
-    }
+    results = json.loads(arguments.output.read_text()) if arguments.only else {}
+    results.update(
+        {"machine": machine(), "quick": arguments.quick, "repeats": 1 if arguments.quick else 3}
+    )
+    if arguments.only != "optimization":
+        results["simulation"] = simulation_benchmarks(arguments.quick)
+    if arguments.only != "simulation":
+        results["optimization"] = optimization.optimization_benchmarks(arguments.quick)
+        results["optimization"]["measured"] = machine()["date"]
     arguments.output.write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
     update_readme(markdown(results))
     print(f"wrote {arguments.output} and {HERE / 'README.md'}")

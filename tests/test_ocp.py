@@ -129,3 +129,20 @@ def test_collocation_error_falls_at_the_order_of_radau_collocation():
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert errors[-1] < 1e-5, errors
     assert np.all(orders >= 3.0), (errors, orders)
+
+
+def test_hsl_solver_without_its_library_falls_back_to_mumps_with_a_warning(tmp_path):
+    missing = tmp_path / "libhsl.so"
+    for library in (None, missing):
+        ipopt = {"linear_solver": "ma57"}
+        if library is not None:
+            ipopt["hsl_library"] = str(library)
+        options, warnings = ocp.ipopt_options(ocp.OcpSettings(ipopt=ipopt), verbose=False)
+        assert options["ipopt.linear_solver"] == "mumps"
+        assert len(warnings) == 1 and "ma57" in warnings[0] and "using MUMPS" in warnings[0]
+    options, warnings = ocp.ipopt_options(
+        ocp.OcpSettings(ipopt={"linear_solver": "spral", "max_iter": 7, "warm_start": True}),
+        verbose=False,
+    )
+    assert options["ipopt.linear_solver"] == "spral" and not warnings
+    assert options["ipopt.max_iter"] == 7 and options["ipopt.warm_start"] == "yes"

@@ -9,10 +9,18 @@ from pathlib import Path
 
 import pytest
 
+from tssopt import analytic
 from tssopt.cli import main
 from tssopt.problem import ProblemError, load_problem
 from tssopt.results import read_csv
-from tssopt.solve import SOLVE_FILES, OptimizationError, settings_of
+from tssopt.solve import (
+    SOLVE_FILES,
+    OptimizationError,
+    _spin_screen,
+    manoeuvre_of,
+    predicted_final_spin_rate,
+    settings_of,
+)
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
 PAPER_STEADY_STATE_DEG = {"chi": 2.5e-3, "phi": 1.5e-4, "gamma": 3.5e-3, "eta": 2.2e-4}
@@ -129,3 +137,25 @@ def test_deploying_too_far_is_reported_infeasible_with_the_reason(tmp_path, caps
     summary = summary_of(out)  # what it has is written
     assert summary["status"] in ("infeasible", "failed")
     assert "cannot keep spinning" in summary["message"]
+
+
+@pytest.mark.parametrize(
+    ("name", "overrides"),
+    [("deploy", []), ("retrieve3", []), ("deploy", ["tethers.0.to=4000"])],
+)
+def test_angular_momentum_screen_matches_eqs_9_and_10(name, overrides):
+    problem = load_problem(PROBLEMS / f"{name}.yaml", overrides)
+    settings, _ = settings_of(problem)
+    manoeuvre = manoeuvre_of(problem, settings)
+    extra = problem.system.offset_lengths[0]  # the centre distance is l0 + 2 r̂
+    start, final = manoeuvre.start_lengths + extra, manoeuvre.final_lengths + extra
+    if problem.system.n_bodies == 2:
+        expected = analytic.spin_rate_after_two_body(manoeuvre.spin_rate, start[0], final[0])
+    else:
+        expected = analytic.spin_rate_after_three_body(manoeuvre.spin_rate, start, final)
+    assert predicted_final_spin_rate(manoeuvre) == pytest.approx(expected, rel=1e-12)
+    warning = _spin_screen(manoeuvre, settings)
+    if "tethers.0.to=4000" in overrides:
+        assert expected < 0 and "expect it infeasible" in warning
+    else:
+        assert warning is None

@@ -462,6 +462,42 @@ def _verify(
     }
 
 
+def predicted_final_spin_rate(manoeuvre: ocp.Manoeuvre) -> float:
+    """β' after the manoeuvre of a rigid spinning line that keeps its angular momentum.
+
+    ``(1 + β_f') J_f = (1 + β0') J_s``, J the in-line moment of inertia of the point
+    masses at the centre distances l0_j + (attachment lengths): eq. (10) for two bodies,
+    eq. (9) for three, and the same law for any n. Strain, the satellites' own inertia and
+    the gravity-gradient torque are left out (they change it by a few per cent here).
+    """
+    system = manoeuvre.system
+    masses = np.asarray(system.masses, dtype=float)
+    extra = np.asarray(system.offset_lengths, dtype=float)
+
+    def inertia(lengths):
+        positions = np.concatenate(([0.0], np.cumsum(np.asarray(lengths) + extra)))
+        centre = np.dot(masses, positions) / masses.sum()
+        return float(np.dot(masses, (positions - centre) ** 2))
+
+    start, final = inertia(manoeuvre.start_lengths), inertia(manoeuvre.final_lengths)
+    return (1.0 + manoeuvre.spin_rate) * start / final - 1.0
+
+
+def _spin_screen(manoeuvre: ocp.Manoeuvre, settings: ocp.OcpSettings) -> str | None:
+    """A warning when angular momentum alone rules out the spin constraint at the end."""
+    if settings.spin_margin is None:
+        return None
+    predicted = predicted_final_spin_rate(manoeuvre)
+    required = (1 + settings.spin_margin) * math.sqrt(3.0)
+    if predicted >= required:
+        return None
+    return (
+        f"angular momentum predicts beta' = {predicted:.3g} after the manoeuvre (eq. 9/10, "
+        f"rigid tethers), below the (1 + spin_margin)·√3 = {required:.3g} the spin "
+        "constraint needs once the line passes the local vertical: expect it infeasible"
+    )
+
+
 def _failure_message(result: ocp.CollocationResult) -> str:
     if not result.constraint_margins:
         return f"IPOPT: {result.status}"
@@ -516,6 +552,10 @@ def optimize(
     log(f"initial guess: IDAS run of the {source} profile on {mesh.intervals} intervals")
     current, _ = _initial_guess(guess, manoeuvre, settings, mesh, baseline_state, reference)
     rounds, warnings = [], []
+    screen = _spin_screen(manoeuvre, settings)
+    if screen is not None:
+        warnings.append(screen)
+        log(f"warning: {screen}")
     result = None
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
@@ -523,6 +563,7 @@ def optimize(
             manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
         )
         warnings += [w for w in solver_warnings if w not in warnings]
+        checked = time.perf_counter()
         errors = ocp.interval_errors(result, manoeuvre, settings)
         result.interval_errors = errors
         rounds.append(
@@ -531,7 +572,14 @@ def optimize(
                 "status": result.status,
                 "iterations": result.iterations,
                 "solve_time_s": result.solve_time,
+                # IPOPT's own split: NLP function and derivative evaluations; the rest of
+                # solve_time_s is IPOPT itself, mostly the KKT factorisations.
+                "function_time_s": sum(
+                    float(result.stats.get(f"t_wall_{name}", 0.0))
+                    for name in ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
+                ),
                 "build_time_s": result.build_time,
+                "interval_error_time_s": time.perf_counter() - checked,
                 "max_interval_error": float(errors.max()),
                 "objective": result.objective,
             }
@@ -570,6 +618,7 @@ def optimize(
         message=result.status,
     )
     log("verification: re-simulating the optimum with IDAS")
+    verified = time.perf_counter()
     window = result.duration if settings.free_duration else manoeuvre.horizon
     replay_end = max(horizon_end, manoeuvre.theta_start + window)
     replay_theta = np.union1d(
@@ -583,6 +632,7 @@ def optimize(
         options=problem.options,
     )
     verification = _verify(result, collocation, optimal, manoeuvre, settings)
+    verified = time.perf_counter() - verified
     terms = {
         "optimal_collocation": dict(result.objective_terms),
         "optimal": trajectory_terms(
@@ -625,7 +675,10 @@ def optimize(
         timing={
             "total_s": time.perf_counter() - started,
             "ipopt_s": sum(r["solve_time_s"] for r in rounds),
+            "function_evaluations_s": sum(r["function_time_s"] for r in rounds),
             "build_s": sum(r["build_time_s"] for r in rounds),
+            "interval_errors_s": sum(r["interval_error_time_s"] for r in rounds),
+            "verification_s": verified,
         },
     )
 
