@@ -112,7 +112,7 @@ class OcpSettings:
     points: str = "radau"
     grading: str = "spin"
     refine_tolerance: float = 1e-4
-    refine_rounds: int = 2
+    refine_rounds: int = 4
     max_intervals: int = 1500
     jit: bool = True
     ipopt: Mapping[str, object] = field(default_factory=dict)
@@ -1423,19 +1423,7 @@ def _constraint_report(transcription, theta, states, values, gains) -> tuple[dic
     return margins, worst
 
 
-# --- accuracy between points and warm starts -------------------------------------------------
-def _lagrange_matrix(nodes: np.ndarray, points: np.ndarray, derivative: bool = False) -> np.ndarray:
-    """Values (or derivatives) at ``points`` of the Lagrange basis on ``nodes``."""
-    matrix = np.zeros((points.size, nodes.size))
-    for r in range(nodes.size):
-        others = np.delete(nodes, r)
-        polynomial = np.poly1d(others, r=True) / np.prod(nodes[r] - others)
-        if derivative:
-            polynomial = polynomial.deriv()
-        matrix[:, r] = polynomial(points)
-    return matrix
-
-
+# --- accuracy between points ----------------------------------------------------------------
 def interval_errors(
     result: CollocationResult, manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
 ) -> np.ndarray:

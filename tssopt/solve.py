@@ -189,10 +189,11 @@ def _file_laws(path: Path, n_tethers: int) -> tuple:
     return tuple(laws)
 
 
-def _guess_laws(kind, manoeuvre: ocp.Manoeuvre):
+def _guess_laws(kind, manoeuvre: ocp.Manoeuvre) -> tuple:
+    """The guess's length law per tether: the sine law, the smooth step, or a file's."""
     sines = manoeuvre.sine_laws()
     if kind == "sine":
-        return sines, sines
+        return sines
     if kind == "smooth":
         smooth = tuple(
             SmoothStepLaw(
@@ -204,17 +205,16 @@ def _guess_laws(kind, manoeuvre: ocp.Manoeuvre):
             )
             for law, rate in zip(sines, manoeuvre.initial_rates, strict=True)
         )
-        return smooth, smooth
-    table = _file_laws(Path(kind), manoeuvre.n_tethers)
-    return table, table
+        return smooth
+    return _file_laws(Path(kind), manoeuvre.n_tethers)
 
 
 def _initial_guess(
     kind, manoeuvre, settings, mesh, baseline_state, reference_terms
 ) -> tuple[dict, np.ndarray]:
     """A guess dict and its points, from an IDAS run of the guess law on exactly them."""
-    simulated_laws, profile_laws = _guess_laws(kind, manoeuvre)
-    inputs = manoeuvre.inputs(simulated_laws, manoeuvre.gains)
+    laws = _guess_laws(kind, manoeuvre)
+    inputs = manoeuvre.inputs(laws, manoeuvre.gains)
     theta = ocp.transcription_points(manoeuvre, settings, mesh)
     unique, inverse = np.unique(theta, return_inverse=True)
     # The sine law starts at its own commanded rate (the paper's l'_j0 = l'_je).
@@ -225,8 +225,8 @@ def _initial_guess(
             f"optimize.guess: the IDAS run of the guess failed: {trajectory.message}"
         )
     states = trajectory.states[inverse]
-    profile = _profile_from_laws(profile_laws, theta)
-    jerk = _jerk_of_laws(profile_laws, mesh, manoeuvre.horizon, manoeuvre.theta_start)
+    profile = _profile_from_laws(laws, theta)
+    jerk = _jerk_of_laws(laws, mesh, manoeuvre.horizon, manoeuvre.theta_start)
     guess = ocp.make_guess(
         manoeuvre,
         settings,
@@ -245,10 +245,8 @@ def _initial_guess(
 def _warm_guess(result: ocp.CollocationResult, manoeuvre, settings, mesh, reference_terms) -> dict:
     """The next round's guess: an IDAS run of the last optimum on the refined mesh's points.
 
-    Interpolating the collocation polynomials instead leaves the dynamics violated at the
-    new points by the very error that made us refine (measured on Fig. 5: primal
-    infeasibility 28 at the start of round 2, and 142 iterations to recover); the
-    re-simulated optimum is dynamically consistent, so only the discretisation error remains.
+    The re-simulated optimum is dynamically consistent, so only the discretisation error
+    of the new mesh remains (measured on Fig. 5: 6 IPOPT iterations per round).
     """
     window = result.duration if settings.free_duration else manoeuvre.horizon
     theta = ocp.transcription_points(manoeuvre, settings, mesh, window)
