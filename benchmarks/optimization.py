@@ -93,29 +93,37 @@ def bundled(quick: bool, repeats: int) -> dict:
     return results
 
 
+def _sweep(problem: str, cases: dict[str, list[str]], repeats: int) -> dict:
+    """One problem solved with each case's overrides, ``repeats`` times each."""
+    results = {}
+    for key, overrides in cases.items():
+        print(f"[optimization] {problem}, {key}", flush=True)
+        runs = [solve_once(problem, overrides) for _ in range(repeats)]
+        results[key] = median_of(runs) | {"runs": runs}
+    return results
+
+
 def interval_scaling(quick: bool, repeats: int) -> dict:
     """Fig. 5, one round (no refinement), uniform mesh of N intervals."""
     counts = (100, 200) if quick else (100, 200, 400, 800)
-    results = {}
-    for count in counts:
-        overrides = [
+    cases = {
+        str(count): [
             f"optimize.mesh.intervals={count}",
             "optimize.mesh.grading=uniform",
             "optimize.refine.rounds=0",
         ]
-        print(f"[optimization] fig5, {count} intervals", flush=True)
-        runs = [solve_once("retrieve_e005", overrides) for _ in range(repeats)]
-        results[str(count)] = median_of(runs) | {"runs": runs}
-    return results
+        for count in counts
+    }
+    return _sweep("retrieve_e005", cases, repeats)
 
 
 def satellite_scaling(quick: bool, repeats: int) -> dict:
     """Fig. 4's retrieval with 2-6 satellites: the profile only, 50 intervals, one round."""
     bodies = (2, 3) if quick else (2, 3, 4, 6)
-    results = {}
+    cases = {}
     for n in bodies:
         ones = "[" + ", ".join(["1.0"] * (n - 1)) + "]"
-        overrides = [
+        cases[str(n)] = [
             f"system.bodies={n}",
             f"system.f={ones}",
             f"system.g={ones}",
@@ -123,10 +131,7 @@ def satellite_scaling(quick: bool, repeats: int) -> dict:
             "optimize.mesh.intervals=50",
             "optimize.refine.rounds=0",
         ]
-        print(f"[optimization] {n} satellites", flush=True)
-        runs = [solve_once("retrieve3", overrides) for _ in range(repeats)]
-        results[str(n)] = median_of(runs) | {"runs": runs}
-    return results
+    return _sweep("retrieve3", cases, repeats)
 
 
 def markdown(results: dict) -> list[str]:

@@ -37,6 +37,26 @@ class _BadInput(Exception):
         self.lines = list(lines)
 
 
+def _add_problem_arguments(command, problem_help: str, example: str) -> None:
+    """The arguments every command on one problem file takes."""
+    command.add_argument("problem", type=Path, help=problem_help)
+    command.add_argument(
+        "-o", "--output", type=Path, default=None, help="output directory (default: out/NAME)"
+    )
+    command.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY.PATH=VALUE",
+        help=f"override a value of the file, e.g. --set {example} (repeatable)",
+    )
+    command.add_argument(
+        "--force", action="store_true", help="write into OUTDIR even if it holds earlier results"
+    )
+    command.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tssopt",
@@ -50,42 +70,16 @@ def _parser() -> argparse.ArgumentParser:
         help="simulate a problem file with IDAS",
         description="Simulate PROBLEM.yaml and write trajectory.csv, summary.json and plots.",
     )
-    run.add_argument("problem", type=Path, help="problem file (YAML)")
-    run.add_argument(
-        "-o", "--output", type=Path, default=None, help="output directory (default: out/NAME)"
-    )
-    run.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY.PATH=VALUE",
-        help="override a value of the file, e.g. --set simulate.orbits=0.1 (repeatable)",
-    )
-    run.add_argument(
-        "--force", action="store_true", help="write into OUTDIR even if it holds earlier results"
-    )
-    run.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    _add_problem_arguments(run, "problem file (YAML)", "simulate.orbits=0.1")
     solve = commands.add_parser(
         "solve",
         help="optimise a deployment/retrieval by direct collocation (IPOPT)",
         description="Optimise PROBLEM.yaml's manoeuvre (its optimize: section), verify the "
         "optimum by re-simulation and compare it with the sine law.",
     )
-    solve.add_argument("problem", type=Path, help="problem file (YAML) with an optimize section")
-    solve.add_argument(
-        "-o", "--output", type=Path, default=None, help="output directory (default: out/NAME)"
+    _add_problem_arguments(
+        solve, "problem file (YAML) with an optimize section", "optimize.mesh.intervals=200"
     )
-    solve.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY.PATH=VALUE",
-        help="override a value of the file, e.g. --set optimize.mesh.intervals=200",
-    )
-    solve.add_argument("--force", action="store_true", help="overwrite earlier results in OUTDIR")
-    solve.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     paper = commands.add_parser(
         "reproduce",
         help="reproduce every number of Kumar & Yasaka (2005)",
