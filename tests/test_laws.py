@@ -104,3 +104,12 @@ def test_piecewise_cubic_rejects_inconsistent_arrays():
         )
     with pytest.raises(ValueError, match="strictly increasing"):
         PiecewiseCubicLaw(mesh=[0, 0], length=[1, 1], rate=[0, 0], acceleration=[0, 0], jerk=[0])
+
+
+def test_cubic_pieces_equal_the_piecewise_law_inside_their_intervals():
+    law = _cubic_law(seed=3)
+    for k, piece in enumerate(law.pieces()):
+        evaluate = _casadi_law(piece)
+        for t in np.linspace(law.mesh[k], law.mesh[k + 1], 5)[:-1]:
+            length, rate, _ = law.evaluate(t)
+            np.testing.assert_allclose(evaluate(t), [length, rate], rtol=1e-12, atol=1e-12)

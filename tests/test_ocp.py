@@ -146,3 +146,42 @@ def test_hsl_solver_without_its_library_falls_back_to_mumps_with_a_warning(tmp_p
     )
     assert options["ipopt.linear_solver"] == "spral" and not warnings
     assert options["ipopt.max_iter"] == 7 and options["ipopt.warm_start"] == "yes"
+
+
+@pytest.mark.parametrize("profile", ["given sine law", "piecewise cubic"])
+def test_interval_errors_equal_idas_runs_restarted_at_each_interval(fig5, profile):
+    """interval_errors (CVODES through the one cached, parametrised integrator) against
+    independent IDAS runs of the full input law, restarted at each interval's start."""
+    import dataclasses
+
+    settings = ocp.OcpSettings(
+        intervals=12, free_profile=False, jit=False, grading="uniform", weights={"attitude": 1.0}
+    )
+    manoeuvre = manoeuvre_of(fig5, settings)
+    mesh = ocp.initial_mesh(manoeuvre, settings)
+    guess, _ = _initial_guess("sine", manoeuvre, settings, mesh, fig5.initial_state(), None)
+    result, transcription, _ = ocp.solve_collocation(manoeuvre, settings, mesh, guess)
+    assert result.success, result.status
+    if profile == "piecewise cubic":
+        # The profile states and jerk of the NLP as a free profile's cubic pieces.
+        result = dataclasses.replace(result, given_laws=None)
+        settings = dataclasses.replace(settings, free_profile=True)
+    errors = ocp.interval_errors(result, manoeuvre, settings)
+    inputs = manoeuvre.inputs(result.profile_laws(), result.gains)
+    transform = ocp.relative_coordinates(transcription.layout)
+    scale = np.maximum(np.abs(transform @ result.states.T).max(axis=1), 1e-6)
+    first = np.arange(mesh.intervals) * (settings.degree + 1)
+    checked = 0
+    for k in np.argsort(errors)[-4:]:
+        start, end = first[k], first[k] + settings.degree + 1
+        run = simulate(
+            manoeuvre.system,
+            result.states[start],
+            result.theta[[start, end]],
+            inputs=inputs,
+            options=IntegratorOptions(rtol=1e-11, atol=1e-13),
+        )
+        independent = np.max(np.abs(transform @ (run.states[-1] - result.states[end])) / scale)
+        assert errors[k] == pytest.approx(independent, rel=1e-3), (k, errors[k], independent)
+        checked += errors[k] > 1e-6
+    assert checked >= 2, errors

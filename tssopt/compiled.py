@@ -3,6 +3,10 @@
 Generated code lives in a private temporary directory that is removed when Python
 exits, never in the user's working directory. Where no C compiler works, callers fall
 back to CasADi's interpreted functions.
+
+Compiled objects are kept between runs in :func:`cache_directory` (the compiler is
+called through :mod:`tssopt._object_cache`), so a second run of the same model skips the
+compilation: ``TSSOPT_CACHE_DIR`` moves the cache, ``TSSOPT_CACHE_DIR=off`` turns it off.
 """
 
 from __future__ import annotations
@@ -11,12 +15,43 @@ import atexit
 import contextlib
 import functools
 import os
+import shlex
 import shutil
+import sys
 import tempfile
+from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compile_function", "jit_options", "jit_workspace"]
+__all__ = ["cache_directory", "compile_function", "jit_options", "jit_workspace"]
+
+CACHE_ENVIRONMENT = "TSSOPT_CACHE_DIR"
+_WRAPPER = Path(__file__).with_name("_object_cache.py")
+
+
+def cache_directory() -> Path | None:
+    """Where compiled objects are kept between runs, or None if the cache is off.
+
+    ``$TSSOPT_CACHE_DIR`` if set (``off``, ``0`` or empty: no cache), else
+    ``$XDG_CACHE_HOME/tssopt/objects``, else ``~/.cache/tssopt/objects``.
+    """
+    setting = os.environ.get(CACHE_ENVIRONMENT)
+    if setting is not None:
+        if setting.strip().lower() in ("", "0", "off", "false", "no"):
+            return None
+        return Path(setting).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "tssopt" / "objects"
+
+
+def _compiler_command() -> str | None:
+    """The ``compiler`` of CasADi's shell jit: the system compiler through the cache."""
+    cache = cache_directory()
+    compiler = shutil.which("gcc") or shutil.which("cc")
+    if cache is None or compiler is None:
+        return None
+    parts = (sys.executable, str(_WRAPPER), str(cache), compiler)
+    return " ".join(shlex.quote(part) for part in parts)
 
 
 @functools.lru_cache(maxsize=1)
@@ -28,13 +63,18 @@ def jit_directory() -> str:
 
 
 def jit_options(flags: tuple[str, ...] = ("-O1",)) -> dict:
-    """CasADi Function options that compile it in the private directory."""
+    """CasADi Function options that compile it in the private directory (through the
+    object cache, when it is on)."""
+    compiler = {"flags": list(flags), "directory": jit_directory(), "cleanup": False}
+    command = _compiler_command()
+    if command is not None:
+        compiler["compiler"] = command
     return {
         "jit": True,
         "compiler": "shell",
         "jit_name": "tssopt_jit",
         "jit_cleanup": False,
-        "jit_options": {"flags": list(flags), "directory": jit_directory(), "cleanup": False},
+        "jit_options": compiler,
     }
 
 

@@ -20,6 +20,7 @@ from tssopt.model import Layout
 
 __all__ = [
     "ConstantLength",
+    "CubicLaw",
     "FixedOffsets",
     "Inputs",
     "LengthLaw",
@@ -321,6 +322,40 @@ class TableLaw:
         return spline(clamped), ca.if_else(inside, slope(clamped), 0)
 
 
+@dataclass(frozen=True)
+class CubicLaw:
+    """One cubic in θ for all θ: ``l0 = a + b s + c s²/2 + d s³/6`` with s = θ - θ_k.
+
+    One interval of a :class:`PiecewiseCubicLaw` with its constants as parameters, so
+    that one integrator serves every interval of every mesh (the local-error check of
+    mesh refinement).
+
+    Parameters
+    ----------
+    start : float
+        θ_k [rad].
+    length, rate, acceleration, jerk : float
+        a = l0, b = l0', c = l0" at θ_k and d = l0''' (nondimensional, per rad^n).
+    """
+
+    start: float
+    length: float
+    rate: float
+    acceleration: float
+    jerk: float
+
+    def parameter_values(self) -> np.ndarray:
+        return np.array([self.start, self.length, self.rate, self.acceleration, self.jerk])
+
+    def structure(self) -> Hashable:
+        return ()
+
+    def expression(self, theta, params) -> tuple:
+        start, a, b, c, d = (params[k] for k in range(5))
+        s = theta - start
+        return a + s * (b + s * (c / 2 + s * d / 6)), b + s * (c + s * d / 2)
+
+
 @dataclass(frozen=True, kw_only=True, eq=False)
 class PiecewiseCubicLaw:
     """An unstretched length that is a cubic in θ on each mesh interval (constant jerk).
@@ -388,6 +423,19 @@ class PiecewiseCubicLaw:
             self.jerk.size - 1,
         )
         return (*self.evaluate(theta), self.jerk[k])
+
+    def pieces(self) -> tuple[CubicLaw, ...]:
+        """The cubic of every interval, in order."""
+        return tuple(
+            CubicLaw(
+                start=float(self.mesh[k]),
+                length=float(self.length[k]),
+                rate=float(self.rate[k]),
+                acceleration=float(self.acceleration[k]),
+                jerk=float(self.jerk[k]),
+            )
+            for k in range(self.jerk.size)
+        )
 
     def parameter_values(self) -> np.ndarray:
         return np.zeros(0)

@@ -23,13 +23,14 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from tssopt.compiled import compile_function
+from tssopt.compiled import compile_function, jit_options, jit_workspace
 from tssopt.laws import (
     Inputs,
     OffsetControl,
@@ -538,13 +539,13 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
     hessian = ca.Function(
         "nlp_point_hessian", [v, s, scales, mu], [ca.triu(ca.hessian(ca.dot(mu, o), v)[0])]
     )
-    warnings = []
+    messages = []
     if settings.jit:
         try:
             point, jacobian, hessian = (compile_function(f) for f in (point, jacobian, hessian))
         except RuntimeError as error:
             lines = str(error).strip().splitlines()
-            warnings.append(
+            messages.append(
                 f"compiling the collocation functions failed ({lines[-1] if lines else error}); "
                 "using CasADi's interpreter (slower)"
             )
@@ -556,7 +557,7 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
             "offsets": offsets,
             "jacobian": jacobian,
             "hessian": hessian,
-            "warnings": warnings,
+            "warnings": messages,
         },
     )
     _POINT_FUNCTIONS[key] = result
@@ -1424,6 +1425,59 @@ def _constraint_report(transcription, theta, states, values, gains) -> tuple[dic
 
 
 # --- accuracy between points ----------------------------------------------------------------
+_INTERVAL_INTEGRATORS: dict = {}
+
+
+def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) -> ca.Function:
+    """CVODES across one mesh interval, in s ∈ [0, 1]: ``xf(x0, p)``.
+
+    ``p`` = (θ_k, h_k, the parameters of ``inputs``, the system vector), so one integrator
+    (cached per model and input structure) serves every interval of every mesh and every
+    problem of that structure; with ``jit`` its functions are compiled to C once (and kept
+    between runs, :mod:`tssopt.compiled`).
+    """
+    key = (n_bodies, inputs.structure(), rtol, jit)
+    integrator = _INTERVAL_INTEGRATORS.get(key)
+    if integrator is not None:
+        return integrator
+    model = build_model(n_bodies)
+    layout = model.layout
+    nq = layout.n_coordinates
+    x = ca.MX.sym("x", layout.n_states)
+    s = ca.MX.sym("s")
+    start, width = ca.MX.sym("start"), ca.MX.sym("width")
+    law = ca.MX.sym("law", inputs.parameter_values().size)
+    system = ca.MX.sym("system", layout.n_parameters)
+    theta = start + s * width
+    u = inputs.function(layout)(theta, x, law)
+    z = model.accelerations(theta, x, u, system)
+    dae = {
+        "x": x,
+        "t": s,
+        "p": ca.vertcat(start, width, law, system),
+        "ode": width * ca.vertcat(x[nq:], z),
+    }
+    options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
+    if jit:
+        try:
+            with jit_workspace():
+                integrator = ca.integrator(
+                    "interval", "cvodes", dae, 0.0, 1.0, {**options, **jit_options(("-O1",))}
+                )
+        except RuntimeError as error:
+            lines = str(error).strip().splitlines()
+            warnings.warn(
+                f"compiling the interval integrator failed ({lines[-1] if lines else error}); "
+                "using CasADi's interpreter (slower)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+    if integrator is None:
+        integrator = ca.integrator("interval", "cvodes", dae, 0.0, 1.0, options)
+    _INTERVAL_INTEGRATORS[key] = integrator
+    return integrator
+
+
 def interval_errors(
     result: CollocationResult, manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
 ) -> np.ndarray:
@@ -1443,28 +1497,31 @@ def interval_errors(
     numpy.ndarray, shape (N,)
         The largest relative error of each interval.
     """
-    model = build_model(manoeuvre.system.n_bodies)
-    layout = model.layout
-    nq = layout.n_coordinates
+    layout = build_model(manoeuvre.system.n_bodies).layout
     d = settings.degree
-    inputs = manoeuvre.inputs(result.profile_laws(), result.gains)
+    N = result.mesh.intervals
     window = result.duration if settings.free_duration else manoeuvre.horizon
     widths = result.mesh.widths * window
-    x = ca.MX.sym("x", layout.n_states)
-    s = ca.MX.sym("s")
-    start, width = ca.MX.sym("start"), ca.MX.sym("width")
-    theta = start + s * width
-    u = inputs.function(layout)(theta, x, inputs.parameter_values())
-    z = model.accelerations(theta, x, u, manoeuvre.system.vector())
-    dae = {"x": x, "t": s, "p": ca.vertcat(start, width), "ode": width * ca.vertcat(x[nq:], z)}
-    options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
-    integrator = ca.integrator("interval", "cvodes", dae, 0.0, 1.0, options)
-    N = result.mesh.intervals
+    laws = result.profile_laws()
+    if settings.free_profile:
+        pieces = [law.pieces() for law in laws]
+        interval_inputs = [
+            manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains) for k in range(N)
+        ]
+    else:
+        interval_inputs = [manoeuvre.inputs(laws, result.gains)] * N
+    integrator = _interval_integrator(layout.n_bodies, interval_inputs[0], rtol, settings.jit)
     first = np.arange(N) * (d + 1)
-    starts = result.theta[first]
+    system = manoeuvre.system.vector()
+    parameters = np.column_stack(
+        [
+            np.concatenate(([result.theta[first[k]], widths[k]], inputs.parameter_values(), system))
+            for k, inputs in enumerate(interval_inputs)
+        ]
+    )
     begin = result.states[first]
     ends = result.states[first + d + 1]  # the next interval's start (continuity)
-    integrated = integrator.map(N)(x0=begin.T, p=np.vstack((starts, widths)))["xf"]
+    integrated = integrator.map(N, "thread", 2)(x0=begin.T, p=parameters)["xf"]
     transform = relative_coordinates(layout)
     error = (np.asarray(integrated).T - ends) @ transform.T
     scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
