@@ -398,17 +398,30 @@ def _add(slices, name, shape, offset):
     return offset + count
 
 
-def _sparse(rows, cols, values, shape):
-    """A constant sparse matrix (duplicates summed) as a scipy CSC matrix."""
+def _sparse(rows, cols, values, shape) -> ca.DM:
+    """A constant sparse matrix (duplicates summed) as a CasADi DM.
+
+    Assembled in scipy and handed over as its compressed columns: ``ca.DM`` of a scipy
+    matrix converts entry by entry (measured: 1.0 of the 1.3 s of a Fig. 5 transcription).
+    """
     import scipy.sparse
 
-    return scipy.sparse.coo_matrix(
+    matrix = scipy.sparse.coo_matrix(
         (
             np.asarray(values, dtype=float),
             (np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)),
         ),
         shape=shape,
     ).tocsc()
+    matrix.sum_duplicates()
+    matrix.sort_indices()
+    sparsity = ca.Sparsity(
+        shape[0],
+        shape[1],
+        matrix.indptr.astype(np.int64).tolist(),
+        matrix.indices.astype(np.int64).tolist(),
+    )
+    return ca.DM(sparsity, matrix.data.tolist())
 
 
 def _pattern(nrow: int, ncol: int, rows, cols) -> tuple[ca.Sparsity, np.ndarray]:
@@ -794,7 +807,7 @@ class Transcription:
         )
         time_weight = weight("time")
         window = self._window_expression(w)
-        self.g = ca.mtimes(ca.DM(L), w) + ca.mtimes(ca.DM(Bmat), o_values)
+        self.g = ca.mtimes(L, w) + ca.mtimes(Bmat, o_values)
         f = ca.dot(ca.DM(c), o_values) + ca.dot(end_weights, end_terms)
         self.f = f + time_weight * window / TWO_PI
         peak = w[slices["S"][0].start] * nominal["S"] if n_peak else ca.MX(0)
@@ -846,7 +859,7 @@ class Transcription:
         )
         constant = np.zeros(jac_pattern.nnz())
         np.add.at(constant, position[n_points:], L_vals)
-        jac_nz = ca.mtimes(ca.DM(scatter), J_vals) + ca.DM(constant)
+        jac_nz = ca.mtimes(scatter, J_vals) + ca.DM(constant)
         self.jac_g = ca.Function(
             "jac_g",
             [w, parameters],
@@ -858,28 +871,22 @@ class Transcription:
         coefficient = c[output]
         nonzero = coefficient != 0
         gradient = ca.mtimes(
-            ca.DM(
-                _sparse(column[nonzero], source[nonzero], coefficient[nonzero], (n_w, nnz_J * n_c))
-            ),
+            _sparse(column[nonzero], source[nonzero], coefficient[nonzero], (n_w, nnz_J * n_c)),
             J_vals,
         )
         end_gradient = ca.mtimes(ca.transpose(end_jacobian), end_weights)
         gradient += ca.mtimes(
-            ca.DM(
-                _sparse(
-                    end_local, range(len(end_local)), np.ones(len(end_local)), (n_w, len(end_local))
-                )
+            _sparse(
+                end_local, range(len(end_local)), np.ones(len(end_local)), (n_w, len(end_local))
             ),
             end_gradient,
         )
         if nT:
             start = slices["T"][0].start
-            gradient += ca.DM(
-                _sparse([start], [0], [time_weight * nominal["T"] / TWO_PI], (n_w, 1))
-            )
+            gradient += _sparse([start], [0], [time_weight * nominal["T"] / TWO_PI], (n_w, 1))
         if n_peak:
-            gradient += ca.DM(
-                _sparse([slices["S"][0].start], [0], [weight("peak") * nominal["S"]], (n_w, 1))
+            gradient += _sparse(
+                [slices["S"][0].start], [0], [weight("peak") * nominal["S"]], (n_w, 1)
             )
         self.grad_f = ca.Function(
             "grad_f", [w, parameters], [self.f, ca.densify(gradient)], ["x", "p"], ["f", "grad_f_x"]
@@ -887,7 +894,7 @@ class Transcription:
         # Hessian of the Lagrangian, upper triangle.
         sigma = ca.MX.sym("lam_f")
         lam = ca.MX.sym("lam_g", n_g)
-        mu = sigma * ca.DM(c) + ca.mtimes(ca.DM(Bmat.T.tocsc()), lam)
+        mu = sigma * ca.DM(c) + ca.mtimes(Bmat.T, lam)
         H_vals = H_local.map(n_c, [*shared, False], [False])(
             V, s_row, scales, ca.reshape(mu, no, n_c)
         ).nz[:]
@@ -902,25 +909,21 @@ class Transcription:
         hess_pattern, position = _pattern(n_w, n_w, rows_all, cols_all)
         n_points = a.size
         hess_nz = ca.mtimes(
-            ca.DM(
-                _sparse(
-                    position[:n_points],
-                    h_source,
-                    np.ones(n_points),
-                    (hess_pattern.nnz(), nnz_H * n_c),
-                )
+            _sparse(
+                position[:n_points],
+                h_source,
+                np.ones(n_points),
+                (hess_pattern.nnz(), nnz_H * n_c),
             ),
             H_vals,
         )
         if len(e_rows):
             hess_nz += sigma * ca.mtimes(
-                ca.DM(
-                    _sparse(
-                        position[n_points:],
-                        range(len(e_rows)),
-                        np.ones(len(e_rows)),
-                        (hess_pattern.nnz(), len(e_rows)),
-                    )
+                _sparse(
+                    position[n_points:],
+                    range(len(e_rows)),
+                    np.ones(len(e_rows)),
+                    (hess_pattern.nnz(), len(e_rows)),
                 ),
                 end_hessian.nz[:],
             )
