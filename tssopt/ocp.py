@@ -1503,32 +1503,76 @@ def interval_errors(
     layout = build_model(manoeuvre.system.n_bodies).layout
     d = settings.degree
     N = result.mesh.intervals
+    first = np.arange(N) * (d + 1)
+    integrated = restarted_states(result, manoeuvre, settings, np.arange(N), np.ones(N), rtol=rtol)
+    ends = result.states[first + d + 1]  # the next interval's start (continuity)
+    transform = relative_coordinates(layout)
+    error = (integrated - ends) @ transform.T
+    scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
+    return np.max(np.abs(error) / scale, axis=1)
+
+
+def restarted_states(
+    result: CollocationResult,
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    intervals: np.ndarray,
+    fractions: np.ndarray,
+    rtol: float = 1e-10,
+) -> np.ndarray:
+    """States at θ_k + f h_k, each integrated from the collocation state at θ_k.
+
+    Parameters
+    ----------
+    intervals : numpy.ndarray of int, shape (M,)
+        The mesh interval k of each requested point.
+    fractions : numpy.ndarray, shape (M,)
+        Its place f in [0, 1] in that interval (f = 0 returns the collocation state).
+
+    Returns
+    -------
+    numpy.ndarray, shape (M, n_states)
+        Physical states x, integrated by CVODES with the solution's profile and gains.
+    """
+    layout = build_model(manoeuvre.system.n_bodies).layout
+    intervals = np.asarray(intervals, dtype=int)
+    fractions = np.asarray(fractions, dtype=float)
+    first = np.arange(result.mesh.intervals) * (settings.degree + 1)
+    begin = result.states[first[intervals]]
+    states = begin.copy()
+    moving = np.flatnonzero(fractions > 0)
+    if moving.size == 0:
+        return states
     window = result.duration if settings.free_duration else manoeuvre.horizon
     widths = result.mesh.widths * window
     laws = result.profile_laws()
     if settings.free_profile:
         pieces = [law.pieces() for law in laws]
-        interval_inputs = [
-            manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains) for k in range(N)
-        ]
+        interval_inputs = {
+            k: manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains)
+            for k in np.unique(intervals[moving])
+        }
     else:
-        interval_inputs = [manoeuvre.inputs(laws, result.gains)] * N
-    integrator = _interval_integrator(layout.n_bodies, interval_inputs[0], rtol, settings.jit)
-    first = np.arange(N) * (d + 1)
+        given = manoeuvre.inputs(laws, result.gains)
+        interval_inputs = dict.fromkeys(np.unique(intervals[moving]), given)
+    some_inputs = next(iter(interval_inputs.values()))
+    integrator = _interval_integrator(layout.n_bodies, some_inputs, rtol, settings.jit)
     system = manoeuvre.system.vector()
     parameters = np.column_stack(
         [
-            np.concatenate(([result.theta[first[k]], widths[k]], inputs.parameter_values(), system))
-            for k, inputs in enumerate(interval_inputs)
+            np.concatenate(
+                (
+                    [result.theta[first[k]], fractions[m] * widths[k]],
+                    interval_inputs[k].parameter_values(),
+                    system,
+                )
+            )
+            for m, k in zip(moving, intervals[moving], strict=True)
         ]
     )
-    begin = result.states[first]
-    ends = result.states[first + d + 1]  # the next interval's start (continuity)
-    integrated = integrator.map(N, "thread", 2)(x0=begin.T, p=parameters)["xf"]
-    transform = relative_coordinates(layout)
-    error = (np.asarray(integrated).T - ends) @ transform.T
-    scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
-    return np.max(np.abs(error) / scale, axis=1)
+    mapped = integrator.map(moving.size, "thread", 2)
+    states[moving] = np.asarray(mapped(x0=begin[moving].T, p=parameters)["xf"]).T
+    return states
 
 
 def refine_mesh(mesh: Mesh, errors: np.ndarray, tolerance: float, degree: int, limit: int) -> Mesh:

@@ -243,35 +243,30 @@ def _initial_guess(
 
 
 def _warm_guess(result: ocp.CollocationResult, manoeuvre, settings, mesh, reference_terms) -> dict:
-    """The next round's guess: an IDAS run of the last optimum on the refined mesh's points.
+    """The next round's guess: the last optimum re-integrated onto the refined mesh's points.
 
-    The re-simulated optimum is dynamically consistent, so only the discretisation error
-    of the new mesh remains (measured on Fig. 5: 6 IPOPT iterations per round).
+    Each new point is integrated (CVODES, :func:`tssopt.ocp.restarted_states`) from the
+    collocation state at the start of the old interval that holds it, so the guess is
+    dynamically consistent within every old interval and departs from the optimum only
+    by the local errors that the refinement is removing.
     """
     window = result.duration if settings.free_duration else manoeuvre.horizon
     theta = ocp.transcription_points(manoeuvre, settings, mesh, window)
-    unique, inverse = np.unique(theta, return_inverse=True)
+    old = result.mesh.breakpoints
+    place = (theta - manoeuvre.theta_start) / window
+    k = np.clip(np.searchsorted(old, place, side="right") - 1, 0, result.mesh.intervals - 1)
+    fraction = np.clip((place - old[k]) / (old[k + 1] - old[k]), 0.0, 1.0)
+    states = ocp.restarted_states(result, manoeuvre, settings, k, fraction)
     laws = result.profile_laws()
-    trajectory = simulate(
-        manoeuvre.system,
-        manoeuvre.initial_state,
-        unique,
-        inputs=manoeuvre.inputs(laws, result.gains),
-    )
-    if not trajectory.success:
-        raise OptimizationError(
-            f"mesh refinement: the IDAS run of the last optimum failed: {trajectory.message}"
-        )
     profile = _profile_from_laws(laws, theta)
     middle = 0.5 * (mesh.breakpoints[:-1] + mesh.breakpoints[1:])
-    old = result.mesh.breakpoints
     k_mid = np.clip(np.searchsorted(old, middle, side="right") - 1, 0, result.mesh.intervals - 1)
     return ocp.make_guess(
         manoeuvre,
         settings,
         mesh,
         theta,
-        trajectory.states[inverse],
+        states,
         profile,
         result.jerk[k_mid],
         result.gains,
