@@ -1518,16 +1518,23 @@ def restarted_states(
     settings: OcpSettings,
     intervals: np.ndarray,
     fractions: np.ndarray,
+    *,
+    chained: bool = False,
     rtol: float = 1e-10,
 ) -> np.ndarray:
-    """States at θ_k + f h_k, each integrated from the collocation state at θ_k.
+    """States at θ_k + f h_k, integrated across interval k from a state at θ_k.
+
+    The state at θ_k is the collocation state there (``chained=False``: the interval's
+    local behaviour, as the refinement's error check needs) or, with ``chained``, the end
+    of the same integration across intervals 0..k-1 from the initial state: a replay of
+    the whole optimum, as IDAS would give it, through the one compiled integrator.
 
     Parameters
     ----------
     intervals : numpy.ndarray of int, shape (M,)
         The mesh interval k of each requested point.
     fractions : numpy.ndarray, shape (M,)
-        Its place f in [0, 1] in that interval (f = 0 returns the collocation state).
+        Its place f in [0, 1] in that interval (f = 0 returns the state at θ_k).
 
     Returns
     -------
@@ -1535,43 +1542,46 @@ def restarted_states(
         Physical states x, integrated by CVODES with the solution's profile and gains.
     """
     layout = build_model(manoeuvre.system.n_bodies).layout
+    N = result.mesh.intervals
     intervals = np.asarray(intervals, dtype=int)
     fractions = np.asarray(fractions, dtype=float)
-    first = np.arange(result.mesh.intervals) * (settings.degree + 1)
-    begin = result.states[first[intervals]]
-    states = begin.copy()
-    moving = np.flatnonzero(fractions > 0)
-    if moving.size == 0:
-        return states
+    first = np.arange(N) * (settings.degree + 1)
     window = result.duration if settings.free_duration else manoeuvre.horizon
     widths = result.mesh.widths * window
     laws = result.profile_laws()
     if settings.free_profile:
         pieces = [law.pieces() for law in laws]
-        interval_inputs = {
-            k: manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains)
-            for k in np.unique(intervals[moving])
-        }
-    else:
-        given = manoeuvre.inputs(laws, result.gains)
-        interval_inputs = dict.fromkeys(np.unique(intervals[moving]), given)
-    some_inputs = next(iter(interval_inputs.values()))
-    integrator = _interval_integrator(layout.n_bodies, some_inputs, rtol, settings.jit)
-    system = manoeuvre.system.vector()
-    parameters = np.column_stack(
-        [
-            np.concatenate(
-                (
-                    [result.theta[first[k]], fractions[m] * widths[k]],
-                    interval_inputs[k].parameter_values(),
-                    system,
-                )
-            )
-            for m, k in zip(moving, intervals[moving], strict=True)
+        law_values = [
+            manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains) for k in range(N)
         ]
-    )
-    mapped = integrator.map(moving.size, "thread", 2)
-    states[moving] = np.asarray(mapped(x0=begin[moving].T, p=parameters)["xf"]).T
+    else:
+        law_values = [manoeuvre.inputs(laws, result.gains)] * N
+    integrator = _interval_integrator(layout.n_bodies, law_values[0], rtol, settings.jit)
+    system = manoeuvre.system.vector()
+    law_parameters = np.column_stack([inputs.parameter_values() for inputs in law_values])
+
+    def parameters(k, fraction):
+        return np.vstack(
+            (
+                result.theta[first[k]],
+                fraction * widths[k],
+                law_parameters[:, k],
+                np.repeat(system[:, None], np.size(k), axis=1),
+            )
+        )
+
+    if chained:
+        chain = integrator.mapaccum("chain", N, ["x0"], ["xf"])
+        ends = np.asarray(chain(x0=result.states[0], p=parameters(np.arange(N), 1.0))["xf"]).T
+        starts = np.vstack((result.states[:1], ends[:-1]))
+    else:
+        starts = result.states[first]
+    states = starts[intervals].copy()
+    moving = np.flatnonzero(fractions > 0)
+    if moving.size:
+        mapped = integrator.map(moving.size, "thread", 2)
+        p = parameters(intervals[moving], fractions[moving])
+        states[moving] = np.asarray(mapped(x0=states[moving].T, p=p)["xf"]).T
     return states
 
 

@@ -243,12 +243,14 @@ def _initial_guess(
 
 
 def _warm_guess(result: ocp.CollocationResult, manoeuvre, settings, mesh, reference_terms) -> dict:
-    """The next round's guess: the last optimum re-integrated onto the refined mesh's points.
+    """The next round's guess: the last optimum replayed onto the refined mesh's points.
 
-    Each new point is integrated (CVODES, :func:`tssopt.ocp.restarted_states`) from the
-    collocation state at the start of the old interval that holds it, so the guess is
-    dynamically consistent within every old interval and departs from the optimum only
-    by the local errors that the refinement is removing.
+    The replay (CVODES through the compiled interval integrator,
+    :func:`tssopt.ocp.restarted_states` with ``chained``) is dynamically consistent, so
+    only the discretisation error of the new mesh remains. Measured on Fig. 4, IPOPT
+    iterations of rounds 2-5: 15, 27, 15, 16 (an IDAS replay: 15, 15, 14, 16; restarting
+    each old interval from its collocation state, consistent only within intervals:
+    15, 16, 25, 46). Fig. 5: 6 per round with any of the three.
     """
     window = result.duration if settings.free_duration else manoeuvre.horizon
     theta = ocp.transcription_points(manoeuvre, settings, mesh, window)
@@ -256,7 +258,7 @@ def _warm_guess(result: ocp.CollocationResult, manoeuvre, settings, mesh, refere
     place = (theta - manoeuvre.theta_start) / window
     k = np.clip(np.searchsorted(old, place, side="right") - 1, 0, result.mesh.intervals - 1)
     fraction = np.clip((place - old[k]) / (old[k + 1] - old[k]), 0.0, 1.0)
-    states = ocp.restarted_states(result, manoeuvre, settings, k, fraction)
+    states = ocp.restarted_states(result, manoeuvre, settings, k, fraction, chained=True)
     laws = result.profile_laws()
     profile = _profile_from_laws(laws, theta)
     middle = 0.5 * (mesh.breakpoints[:-1] + mesh.breakpoints[1:])
