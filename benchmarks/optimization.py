@@ -1,16 +1,22 @@
 """Benchmarks of ``tssopt solve``: time to solution and where it goes, and how it scales.
 
-Each solve runs as a user runs it, ``tssopt solve FILE -q`` in a fresh process (so the
-one-off compilation of the collocation functions to C is included), and the split comes
-from the solve's own ``summary.json``: problem build (NLP assembly and compilation),
-IPOPT (of which NLP function and derivative evaluations; the rest is IPOPT itself,
-mostly the KKT factorisations), the per-interval error integrations of mesh refinement,
-and the verification by re-simulation.
+Each solve runs as a user runs it, ``tssopt solve FILE -q`` in a fresh process, and the
+split comes from the solve's own ``summary.json``: problem build (NLP assembly and
+compilation), IPOPT (of which NLP function and derivative evaluations; the rest is IPOPT
+itself, mostly the KKT factorisations), the per-interval error integrations of mesh
+refinement (and the first build of their integrator), and the verification by
+re-simulation.
+
+Every case runs first with an empty object cache (``TSSOPT_CACHE_DIR`` in a fresh
+directory: a user's first solve of a model, compiling everything) and then ``repeats``
+times with that cache filled (every later solve of a model with the same structure);
+the medians are of the later runs.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -32,8 +38,10 @@ TARGETS_S = {
 }
 
 
-def solve_once(name: str, overrides: list[str]) -> dict:
-    """One ``tssopt solve`` in a fresh process: wall time and the summary's own split."""
+def solve_once(name: str, overrides: list[str], cache: str) -> dict:
+    """One ``tssopt solve`` in a fresh process with the object cache ``cache``: wall time
+    and the summary's own split."""
+    environment = dict(os.environ, TSSOPT_CACHE_DIR=cache)
     with tempfile.TemporaryDirectory() as directory:
         out = Path(directory) / "out"
         command = [sys.executable, "-m", "tssopt", "solve", str(PROBLEMS / f"{name}.yaml")]
@@ -41,7 +49,7 @@ def solve_once(name: str, overrides: list[str]) -> dict:
         for override in overrides:
             command += ["--set", override]
         started = time.perf_counter()
-        completed = subprocess.run(command, capture_output=True, text=True)
+        completed = subprocess.run(command, capture_output=True, text=True, env=environment)
         wall = time.perf_counter() - started
         summary_path = out / "summary.json"
         if not summary_path.exists():
@@ -78,40 +86,45 @@ def median_of(runs: list[dict]) -> dict:
     return out
 
 
+def cold_and_warm(name: str, overrides: list[str], repeats: int) -> dict:
+    """A first run on an empty object cache, then ``repeats`` runs on the filled one."""
+    with tempfile.TemporaryDirectory(prefix="tssopt-benchmark-cache-") as cache:
+        cold = solve_once(name, overrides, cache)
+        runs = [solve_once(name, overrides, cache) for _ in range(repeats)]
+    result = median_of(runs) | {"cold": cold, "runs": runs}
+    print(
+        f"  first run {cold['wall_s']:.1f} s; then {result['wall_s']:.1f} s, "
+        f"{result['iterations']:.0f} iterations, {result['status']}",
+        flush=True,
+    )
+    return result
+
+
 def bundled(quick: bool, repeats: int) -> dict:
     cases = list(CASES)[:1] if quick else list(CASES)
     results = {}
     for label in cases:
         name, overrides = CASES[label]
         print(f"[optimization] {label}", flush=True)
-        runs = [solve_once(name, overrides) for _ in range(repeats)]
-        results[label] = median_of(runs) | {"target_s": TARGETS_S[label], "runs": runs}
-        print(
-            f"  {results[label]['wall_s']:.1f} s, {results[label]['iterations']:.0f} iterations",
-            flush=True,
-        )
+        results[label] = cold_and_warm(name, overrides, repeats) | {"target_s": TARGETS_S[label]}
     return results
 
 
 def _sweep(problem: str, cases: dict[str, list[str]], repeats: int) -> dict:
-    """One problem solved with each case's overrides, ``repeats`` times each."""
+    """One problem solved with each case's overrides (a first run, then ``repeats``)."""
     results = {}
     for key, overrides in cases.items():
         print(f"[optimization] {problem}, {key}", flush=True)
-        runs = [solve_once(problem, overrides) for _ in range(repeats)]
-        results[key] = median_of(runs) | {"runs": runs}
+        results[key] = cold_and_warm(problem, overrides, repeats)
     return results
 
 
 def interval_scaling(quick: bool, repeats: int) -> dict:
-    """Fig. 5, one round (no refinement), uniform mesh of N intervals."""
+    """Fig. 5, one round (no refinement), N intervals graded by the spin rate (the default
+    mesh: a uniform 400-interval mesh did not converge in 7 minutes)."""
     counts = (100, 200) if quick else (100, 200, 400, 800)
     cases = {
-        str(count): [
-            f"optimize.mesh.intervals={count}",
-            "optimize.mesh.grading=uniform",
-            "optimize.refine.rounds=0",
-        ]
+        str(count): [f"optimize.mesh.intervals={count}", "optimize.refine.rounds=0"]
         for count in counts
     }
     return _sweep("retrieve_e005", cases, repeats)
@@ -134,20 +147,25 @@ def satellite_scaling(quick: bool, repeats: int) -> dict:
     return _sweep("retrieve3", cases, repeats)
 
 
-def markdown(results: dict) -> list[str]:
+def markdown(results: dict, measured: str) -> list[str]:
     lines = [
         "### Optimal design (`tssopt solve`, fresh process, including verification)",
         "",
-        f"Measured {results.get('measured', '')}; median of {results['repeats']} runs "
-        "(the scaling rows: of 2 in full mode).",
+        measured,
         "",
-        "| problem | wall [s] | target [s] | IPOPT iterations | build [s] | IPOPT [s] "
-        "(functions [s]) | interval errors [s] | verification [s] | objective / sine law |",
-        "|---|---|---|---|---|---|---|---|---|",
+        f"Median of {results['repeats']} runs with the object cache filled (the scaling "
+        "rows: of 2 in full mode); *first run*: the same solve on an empty cache, "
+        "compiling the collocation functions and the interval integrator to C.",
+        "",
+        "| problem | first run [s] | wall [s] | target [s] | IPOPT iterations | build [s] | "
+        "IPOPT [s] (functions [s]) | interval errors [s] | verification [s] | "
+        "objective / sine law |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, row in results["bundled"].items():
         lines.append(
-            f"| {label} | {row['wall_s']:.1f} ± {row['wall_spread_s'] / 2:.1f} | "
+            f"| {label} | {row['cold']['wall_s']:.1f} | "
+            f"{row['wall_s']:.1f} ± {row['wall_spread_s'] / 2:.1f} | "
             f"{row['target_s']:.0f} | {row['iterations']:.0f} in {row['rounds']:.0f} rounds | "
             f"{row['build_s']:.1f} | {row['ipopt_s']:.1f} ({row['function_evaluations_s']:.1f}) "
             f"| {row['interval_errors_s']:.1f} | {row['verification_s']:.1f} | "
@@ -155,32 +173,38 @@ def markdown(results: dict) -> list[str]:
         )
     lines += [
         "",
-        "**Intervals** (Fig. 5, uniform mesh, one round; time per IPOPT iteration should "
-        "grow no faster than the interval count)",
+        "**Intervals** (Fig. 5, spin-graded mesh, one round; time per IPOPT iteration "
+        "should grow no faster than the interval count)",
         "",
-        "| intervals | wall [s] | iterations | build [s] | IPOPT [s] | per iteration [ms] "
-        "| per iteration / 100 intervals |",
-        "|---|---|---|---|---|---|---|",
+        "| intervals | status | first run [s] | wall [s] | iterations | build [s] | IPOPT [s] "
+        "| per iteration [ms] | per iteration / (intervals / 100) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     scaling = results["intervals"]
-    base = scaling[min(scaling, key=int)]["ipopt_per_iteration_s"]
+    smallest = min(scaling, key=int)
+    base = scaling[smallest]["ipopt_per_iteration_s"]
     for count, row in scaling.items():
+        relative = row["ipopt_per_iteration_s"] / base / (int(count) / int(smallest))
         lines.append(
-            f"| {count} | {row['wall_s']:.1f} | {row['iterations']:.0f} | {row['build_s']:.1f} | "
-            f"{row['ipopt_s']:.1f} | {1e3 * row['ipopt_per_iteration_s']:.1f} | "
-            f"{row['ipopt_per_iteration_s'] / base:.2f} |"
+            f"| {count} | {', '.join(sorted(set(row['status'])))} | {row['cold']['wall_s']:.1f} | "
+            f"{row['wall_s']:.1f} | {row['iterations']:.0f} | {row['build_s']:.1f} | "
+            f"{row['ipopt_s']:.1f} | {1e3 * row['ipopt_per_iteration_s']:.1f} | {relative:.2f} |"
         )
     lines += [
         "",
         "**Satellites** (Fig. 4's retrieval, profile only, 50 intervals, one round)",
         "",
-        "| satellites | wall [s] | iterations | build [s] | IPOPT [s] | per iteration [ms] |",
-        "|---|---|---|---|---|---|",
+        "| satellites | status | first run [s] (build, interval errors) | wall [s] | "
+        "iterations | build [s] | IPOPT [s] | per iteration [ms] |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for n, row in results["satellites"].items():
+        cold = row["cold"]
         lines.append(
-            f"| {n} | {row['wall_s']:.1f} | {row['iterations']:.0f} | {row['build_s']:.1f} | "
-            f"{row['ipopt_s']:.1f} | {1e3 * row['ipopt_per_iteration_s']:.1f} |"
+            f"| {n} | {', '.join(sorted(set(row['status'])))} | {cold['wall_s']:.1f} "
+            f"({cold['build_s']:.1f}, {cold['interval_errors_s']:.1f}) | {row['wall_s']:.1f} | "
+            f"{row['iterations']:.0f} | {row['build_s']:.1f} | {row['ipopt_s']:.1f} | "
+            f"{1e3 * row['ipopt_per_iteration_s']:.1f} |"
         )
     lines.append("")
     return lines

@@ -107,15 +107,23 @@ def _fmt(seconds: float) -> str:
     return f"{seconds:.3f}" if seconds < 10 else f"{seconds:.1f}"
 
 
-def markdown(results: dict) -> str:
-    info = results["machine"]
-    lines = [
+def measured(info: dict, repeats: int, quick: bool) -> str:
+    """The line that says when, where and how a section was measured."""
+    return (
         f"Measured {info['date']} on {info['cpu']} ({info['cores']} cores), Python "
         f"{info['python']}, CasADi {info['casadi']}, NumPy {info['numpy']}, SciPy "
-        f"{info['scipy']}, tssopt {info['tssopt']}; median of {results['repeats']} runs "
-        f"({'quick' if results['quick'] else 'full'} mode).",
-        "",
+        f"{info['scipy']}, tssopt {info['tssopt']}; median of {repeats} runs "
+        f"({'quick' if quick else 'full'} mode)."
+    )
+
+
+def markdown(results: dict) -> str:
+    machines = results.get("machines", {})
+    simulation_info = machines.get("simulation", results["machine"])
+    lines = [
         "### Simulation at matched accuracy",
+        "",
+        measured(simulation_info, results["repeats"], results["quick"]),
         "",
         "Each method's fastest run whose final-state error is at most the target (the error "
         "of `tssopt idas-dae` at its default rtol 1e-8, or ten times the reference's own "
@@ -143,8 +151,6 @@ def markdown(results: dict) -> str:
                 "on the ladder | — |"
             )
         lines.append("")
-    if "optimization" in results:
-        lines += optimization.markdown(results["optimization"])
     build = results["simulation"]["build_3_satellites"]
     lines += [
         "### Building the three-satellite model and integrator",
@@ -157,6 +163,12 @@ def markdown(results: dict) -> str:
             f"| {name} | {_fmt(statistics.median(values))} | {max(values) - min(values):.3f} |"
         )
     lines.append("")
+    if "optimization" in results:
+        optimization_info = machines.get("optimization", results["machine"])
+        lines += optimization.markdown(
+            results["optimization"],
+            measured(optimization_info, results["repeats"], results["quick"]),
+        )
     return "\n".join(lines)
 
 
@@ -181,11 +193,13 @@ def main() -> None:
     results.update(
         {"machine": machine(), "quick": arguments.quick, "repeats": 1 if arguments.quick else 3}
     )
+    machines = results.setdefault("machines", {})
     if arguments.only != "optimization":
         results["simulation"] = simulation_benchmarks(arguments.quick)
+        machines["simulation"] = machine()
     if arguments.only != "simulation":
         results["optimization"] = optimization.optimization_benchmarks(arguments.quick)
-        results["optimization"]["measured"] = machine()["date"]
+        machines["optimization"] = machine()
     arguments.output.write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
     update_readme(markdown(results))
     print(f"wrote {arguments.output} and {HERE / 'README.md'}")

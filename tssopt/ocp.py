@@ -1429,6 +1429,10 @@ def _constraint_report(transcription, theta, states, values, gains) -> tuple[dic
 
 # --- accuracy between points ----------------------------------------------------------------
 _INTERVAL_INTEGRATORS: dict = {}
+# Compiling the interval integrator (the model's M⁻¹F and its Jacobian) with gcc -O1 took
+# 12.9 s for two satellites and 27 s for three; for six it ran for over 8 minutes and
+# 7.7 GB before it was stopped. Beyond this many satellites the integrator is interpreted.
+COMPILED_INTERVAL_BODIES = 3
 
 
 def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) -> ca.Function:
@@ -1436,8 +1440,9 @@ def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) 
 
     ``p`` = (θ_k, h_k, the parameters of ``inputs``, the system vector), so one integrator
     (cached per model and input structure) serves every interval of every mesh and every
-    problem of that structure; with ``jit`` its functions are compiled to C once (and kept
-    between runs, :mod:`tssopt.compiled`).
+    problem of that structure; with ``jit`` (and at most ``COMPILED_INTERVAL_BODIES``
+    satellites) its functions are compiled to C once and kept between runs
+    (:mod:`tssopt.compiled`).
     """
     key = (n_bodies, inputs.structure(), rtol, jit)
     integrator = _INTERVAL_INTEGRATORS.get(key)
@@ -1461,7 +1466,7 @@ def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) 
         "ode": width * ca.vertcat(x[nq:], z),
     }
     options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
-    if jit:
+    if jit and n_bodies <= COMPILED_INTERVAL_BODIES:
         try:
             with jit_workspace():
                 integrator = ca.integrator(
