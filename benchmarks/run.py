@@ -190,10 +190,13 @@ def main() -> None:
     )
     arguments = parser.parse_args()
     results = json.loads(arguments.output.read_text()) if arguments.only else {}
+    machines = results.setdefault("machines", {})
+    for section in ("simulation", "optimization"):  # results kept from an earlier run
+        if section in results and "machine" in results:
+            machines.setdefault(section, results["machine"])
     results.update(
         {"machine": machine(), "quick": arguments.quick, "repeats": 1 if arguments.quick else 3}
     )
-    machines = results.setdefault("machines", {})
     if arguments.only != "optimization":
         results["simulation"] = simulation_benchmarks(arguments.quick)
         machines["simulation"] = machine()
