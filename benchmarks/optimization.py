@@ -153,6 +153,7 @@ def markdown(results: dict, measured: str) -> list[str]:
         "",
         measured,
         "",
+        *([results["note"], ""] if results.get("note") else []),
         f"Median of {results['repeats']} runs with the object cache filled (the scaling "
         "rows: of 2 in full mode); *first run*: the same solve on an empty cache, "
         "compiling the collocation functions and the interval integrator to C.",
@@ -215,6 +216,7 @@ def optimization_benchmarks(quick: bool) -> dict:
     return {
         "repeats": repeats,
         "bundled": bundled(quick, repeats),
+        "note": "",
         "intervals": interval_scaling(quick, 1 if quick else 2),
         "satellites": satellite_scaling(quick, 1 if quick else 2),
     }

@@ -3,6 +3,7 @@
     python benchmarks/run.py            # full: every case, tolerance ladder, 3 repeats
     python benchmarks/run.py --quick    # Fig. 3 only, a short ladder, 1 repeat
     python benchmarks/run.py --only optimization   # one section; the other is kept
+    python benchmarks/run.py --only solves         # the bundled solves only
 
 Every figure is the median of the repeats (their spread is in results.json); ratios
 are measured side by side in the same run.
@@ -185,8 +186,9 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=HERE / "results.json")
     parser.add_argument(
         "--only",
-        choices=("simulation", "optimization"),
-        help="run one section and keep the other's last results from --output",
+        choices=("simulation", "optimization", "solves"),
+        help="run one section and keep the other's last results from --output ('solves': "
+        "only the bundled solves of the optimisation section, keeping its sweeps)",
     )
     arguments = parser.parse_args()
     results = json.loads(arguments.output.read_text()) if arguments.only else {}
@@ -197,10 +199,19 @@ def main() -> None:
     results.update(
         {"machine": machine(), "quick": arguments.quick, "repeats": 1 if arguments.quick else 3}
     )
-    if arguments.only != "optimization":
+    if arguments.only is None or arguments.only == "simulation":
         results["simulation"] = simulation_benchmarks(arguments.quick)
         machines["simulation"] = machine()
-    if arguments.only != "simulation":
+    if arguments.only == "solves":
+        repeats = 1 if arguments.quick else 3
+        results["optimization"]["bundled"] = optimization.bundled(arguments.quick, repeats)
+        earlier = machines.get("optimization", {}).get("date", "earlier")
+        machines["optimization"] = machine()
+        results["optimization"]["note"] = (
+            f"The bundled solves were measured {machines['optimization']['date']}, the "
+            f"interval and satellite sweeps {earlier}."
+        )
+    elif arguments.only != "simulation":
         results["optimization"] = optimization.optimization_benchmarks(arguments.quick)
         machines["optimization"] = machine()
     arguments.output.write_text(json.dumps(results, indent=2, default=_json_default) + "\n")
