@@ -528,8 +528,8 @@ _POINT_FUNCTIONS: dict = {}
 
 
 def _point_key(manoeuvre, settings, free_gains) -> tuple:
-    """What the NLP point functions' code depends on: the problem's structure (its
-    numbers are an input, :func:`point_constants`) and which of those numbers are zero."""
+    """What the NLP point functions' code depends on: the problem's structure only (its
+    numbers are an input, :func:`point_constants`)."""
     return (
         manoeuvre.system.n_bodies,
         manoeuvre.saturation,
@@ -537,7 +537,6 @@ def _point_key(manoeuvre, settings, free_gains) -> tuple:
         settings.free_duration,
         settings.min_tension is not None,
         settings.jit,
-        tuple(bool(value == 0) for value in point_constants(manoeuvre, settings)),
     )
 
 
@@ -571,12 +570,7 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
     sizes.update(strain=1, tension=1, spin=1, rate=1)
     n_nominal = sum(sizes[name] for name in _SCALE_FIELDS)
     scales = ca.SX.sym("scales", n_nominal + _constants_size(layout))
-    # The problem's zeros (gains, weights, θ at the start) stay zeros in the code, so the
-    # derivatives keep the sparsity they had with the numbers built in.
-    zeros = _point_key(manoeuvre, settings, free_gains)[-1]
-    constants = ca.vertcat(
-        *[ca.SX(0) if zero else scales[n_nominal + i] for i, zero in enumerate(zeros)]
-    )
+    constants = scales[n_nominal:]
     named = _split_constants(constants, layout)
     nominal = dict(
         zip(
