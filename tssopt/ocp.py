@@ -306,70 +306,10 @@ def attitude_components(layout: Layout) -> list[tuple[int, str]]:
 
 
 # --- the per-point function --------------------------------------------------------------
-def _constants_size(layout: Layout) -> int:
-    return layout.n_parameters + 2 * layout.n_tethers + 2 + len(GAINS) + len(ANGLES) + 1
-
-
-def point_constants(manoeuvre: Manoeuvre, settings: OcpSettings) -> np.ndarray:
-    """The problem's numbers that the collocation point functions read as an input.
-
-    In order: the system vector, r̂ and 2|b̂| of every tether, θ at the window's start and
-    the window [rad], the six gains (``GAINS``; the fixed ones are used), the attitude
-    weights (``ANGLES``) and the spin-margin factor 1 + margin. As an input rather than
-    constants in the code, they let one compiled function serve every problem of the same
-    structure.
-    """
-    margin = settings.spin_margin if settings.spin_margin is not None else 0.0
-    return np.concatenate(
-        (
-            manoeuvre.system.vector(),
-            manoeuvre.offset_radius,
-            manoeuvre.system.offset_lengths,
-            [manoeuvre.theta_start, manoeuvre.horizon],
-            [manoeuvre.gains[name] for name in GAINS],
-            [settings.attitude_weights.get(name, 0.0) for name in ANGLES],
-            [1.0 + margin],
-        )
-    )
-
-
-def _split_constants(constants, layout: Layout) -> dict:
-    """The named parts of :func:`point_constants` (numeric or symbolic)."""
-    nt = layout.n_tethers
-    sizes = {
-        "system": layout.n_parameters,
-        "radius": nt,
-        "offset_lengths": nt,
-        "theta_start": 1,
-        "horizon": 1,
-        "gains": len(GAINS),
-        "weights": len(ANGLES),
-        "margin": 1,
-    }
-    parts, start = {}, 0
-    for name, size in sizes.items():
-        parts[name] = constants[start : start + size]
-        start += size
-    for name in ("theta_start", "horizon", "margin"):
-        parts[name] = parts[name][0]
-    return parts
-
-
-_GENERIC_POINT_FUNCTIONS: dict = {}
-
-
-def _generic_point_function(n_bodies: int, saturation: float) -> ca.Function:
-    """At one collocation point: scaled residual, path-constraint values, integrands.
-
-    Inputs θ, y (relative coordinates), z = q'', the profile (l0, l0', l0" per tether),
-    the six gains and :func:`point_constants`; the code depends only on the number of
-    satellites and the offsets' saturation.
-    """
-    key = (n_bodies, saturation)
-    cached = _GENERIC_POINT_FUNCTIONS.get(key)
-    if cached is not None:
-        return cached
-    model = build_model(n_bodies)
+def _point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
+    """At one collocation point: scaled residual, path-constraint values, integrands."""
+    system = manoeuvre.system
+    model = build_model(system.n_bodies)
     layout = model.layout
     nq, nt = layout.n_coordinates, layout.n_tethers
     transform = relative_coordinates(layout)
@@ -379,33 +319,31 @@ def _generic_point_function(n_bodies: int, saturation: float) -> ca.Function:
     z = ca.SX.sym("z", nq)
     profile = ca.SX.sym("profile", 3 * nt)
     gains = ca.SX.sym("gains", len(GAINS))
-    constants = ca.SX.sym("constants", _constants_size(layout))
-    named = _split_constants(constants, layout)
     x = ca.mtimes(ca.DM(inverse), y)
-    u, points = _inputs_expression(
-        layout, saturation, theta, x, profile, gains, named["radius"], named["offset_lengths"]
-    )
-    p = named["system"]
+    u, points = _inputs_expression(manoeuvre, layout, theta, x, profile, gains)
+    p = ca.DM(system.vector())
     residual = model.residual(theta, x, u, p, z)
     outputs = model.outputs(theta, x, u, p)
     strain, tension_values = outputs[1], outputs[2]
+    margin = settings.spin_margin if settings.spin_margin is not None else 0.0
     spin = []
     rates = []
     for j in range(nt):
         rate = x[layout.rate(layout.beta(j))]
         rates.append(rate)
-        spin.append(rate**2 - 3 * named["margin"] ** 2 * ca.cos(x[layout.beta(j)]) ** 2)
+        spin.append(rate**2 - 3 * (1 + margin) ** 2 * ca.cos(x[layout.beta(j)]) ** 2)
+    angle_weight = {name: settings.attitude_weights.get(name, 0.0) for name in ANGLES}
     attitude = 0
     for index, name in attitude_components(layout):
-        attitude += named["weights"][ANGLES.index(name)] * y[index] ** 2
+        attitude += angle_weight[name] * y[index] ** 2
     # Offset motion: |d(a, c)/dθ|² along the motion, x' = (q', z).
     moving = ca.vertcat(*[ca.vertcat(pt[0][0], pt[0][2], pt[1][0], pt[1][2]) for pt in points])
     velocity = ca.vertcat(x[nq:], z)
     ydot = ca.mtimes(ca.DM(transform), velocity)
     offset_rate = ca.jtimes(moving, y, ydot)
-    function = ca.Function(
+    return ca.Function(
         "collocation_point",
-        [theta, y, z, profile, gains, constants],
+        [theta, y, z, profile, gains],
         [
             residual,
             strain,
@@ -416,25 +354,8 @@ def _generic_point_function(n_bodies: int, saturation: float) -> ca.Function:
             ca.sumsqr(offset_rate),
             ydot,
         ],
-        ["theta", "y", "z", "profile", "gains", "constants"],
+        ["theta", "y", "z", "profile", "gains"],
         ["residual", "strain", "tension", "spin", "rate", "attitude", "offset_motion", "ydot"],
-    )
-    _GENERIC_POINT_FUNCTIONS[key] = function
-    return function
-
-
-def _point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
-    """The point function of this problem: (θ, y, z, profile, gains) -> the outputs of
-    :func:`_generic_point_function` with the problem's :func:`point_constants`."""
-    generic = _generic_point_function(manoeuvre.system.n_bodies, manoeuvre.saturation)
-    inputs = generic.sx_in()[:5]
-    constants = ca.DM(point_constants(manoeuvre, settings))
-    return ca.Function(
-        "collocation_point",
-        inputs,
-        generic.call([*inputs, constants]),
-        generic.name_in()[:5],
-        generic.name_out(),
     )
 
 
@@ -527,17 +448,25 @@ def scale_vector(nominal: dict, free_gains) -> np.ndarray:
 _POINT_FUNCTIONS: dict = {}
 
 
-def _point_key(manoeuvre, settings, free_gains) -> tuple:
-    """What the NLP point functions' code depends on: the problem's structure only (its
-    numbers are an input, :func:`point_constants`)."""
-    return (
-        manoeuvre.system.n_bodies,
+def _point_key(manoeuvre, settings, free_gains) -> bytes:
+    import pickle
+
+    fields = (
+        manoeuvre.system.vector().tobytes(),
+        manoeuvre.system.attachment_array.tobytes(),
+        manoeuvre.theta_start,
+        manoeuvre.horizon,
+        manoeuvre.offset_radius.tobytes(),
         manoeuvre.saturation,
+        tuple(sorted(manoeuvre.gains.items())),
         tuple(free_gains),
         settings.free_duration,
         settings.min_tension is not None,
+        settings.spin_margin,
+        tuple(sorted(settings.attitude_weights.items())),
         settings.jit,
     )
+    return pickle.dumps(fields)
 
 
 def _nlp_point_function(manoeuvre, settings, free_gains):
@@ -550,11 +479,9 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
     M z - F, the taut and spin constraint values, and the integrands Θ·attitude,
     Θ·offset motion and Θ·Σ jerk² of the objective.
 
-    Built once per problem structure (the nominal values and the problem's numbers,
-    :func:`point_constants`, are the input ``scales``, so every mesh of a refinement and
-    every problem of that structure share it) and, with ``settings.jit``, compiled to C
-    (kept between runs, :mod:`tssopt.compiled`): measured 12x faster Hessians than
-    CasADi's interpreter for a 6 s compilation.
+    Built once per manoeuvre and settings (the nominal values are an input, so every
+    mesh of a refinement shares them) and, with ``settings.jit``, compiled to C:
+    measured 12x faster Hessians than CasADi's interpreter for a 6 s compilation.
     """
     key = _point_key(manoeuvre, settings, free_gains)
     cached = _POINT_FUNCTIONS.get(key)
@@ -563,21 +490,16 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
     layout = build_model(manoeuvre.system.n_bodies).layout
     nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
     ng, nT = len(free_gains), int(settings.free_duration)
-    physics = _generic_point_function(layout.n_bodies, manoeuvre.saturation)
+    physics = _point_function(manoeuvre, settings)
     v = ca.SX.sym("v", nx + nq + 3 * nt + nt + ng + nT)
     s = ca.SX.sym("s")
     sizes = {"y": nx, "z": nq, "p": 3 * nt, "u": nt, "g": ng, "T": 1, "residual": nq}
     sizes.update(strain=1, tension=1, spin=1, rate=1)
-    n_nominal = sum(sizes[name] for name in _SCALE_FIELDS)
-    scales = ca.SX.sym("scales", n_nominal + _constants_size(layout))
-    constants = scales[n_nominal:]
-    named = _split_constants(constants, layout)
+    scales = ca.SX.sym("scales", sum(sizes[name] for name in _SCALE_FIELDS))
     nominal = dict(
         zip(
             _SCALE_FIELDS,
-            ca.vertsplit(
-                scales[:n_nominal], np.cumsum([0] + [sizes[n] for n in _SCALE_FIELDS]).tolist()
-            ),
+            ca.vertsplit(scales, np.cumsum([0] + [sizes[n] for n in _SCALE_FIELDS]).tolist()),
             strict=True,
         )
     )
@@ -588,17 +510,17 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
     profile = p_s * nominal["p"]
     jerk = u_s * nominal["u"]
     gains = []
-    for index, name in enumerate(GAINS):
+    for name in GAINS:
         if name in free_gains:
             k = free_gains.index(name)
             gains.append(g_s[k] * nominal["g"][k])
         else:
-            gains.append(named["gains"][index])
+            gains.append(manoeuvre.gains[name])
     gains = ca.vertcat(*gains)
-    window = parts[5][0] * nominal["T"] if nT else named["horizon"]
-    theta = named["theta_start"] + s * window
+    window = parts[5][0] * nominal["T"] if nT else manoeuvre.horizon
+    theta = manoeuvre.theta_start + s * window
     residual, strain, tension, spin, rate, attitude, motion, ydot = physics(
-        theta, y, z, profile, gains, constants
+        theta, y, z, profile, gains
     )
     rates = []
     for j in range(nt):
@@ -761,11 +683,7 @@ class Transcription:
         point, sizes = _nlp_point_function(manoeuvre, settings, self.free_gains)
         self.warnings = list(sizes["warnings"])
         nv, no, out = sizes["v"], sizes["o"], sizes["offsets"]
-        scales = ca.DM(
-            np.concatenate(
-                (scale_vector(nominal, self.free_gains), point_constants(manoeuvre, settings))
-            )
-        )
+        scales = ca.DM(scale_vector(nominal, self.free_gains))
         if settings.min_tension is not None:
             taut_bound = settings.min_tension / nominal["tension"]
         else:
@@ -1265,35 +1183,22 @@ def _profile_inputs_function(manoeuvre: Manoeuvre) -> ca.Function:
     x = ca.SX.sym("x", layout.n_states)
     profile = ca.SX.sym("profile", 3 * layout.n_tethers)
     gains = ca.SX.sym("gains", len(GAINS))
-    u, _ = _inputs_expression(
-        layout,
-        manoeuvre.saturation,
-        theta,
-        x,
-        profile,
-        gains,
-        ca.DM(manoeuvre.offset_radius),
-        ca.DM(manoeuvre.system.offset_lengths),
-    )
+    u, _ = _inputs_expression(manoeuvre, layout, theta, x, profile, gains)
     return ca.Function("profile_inputs", [theta, x, profile, gains], [u])
 
 
-def _inputs_expression(layout, saturation, theta, x, profile, gains, radius, offset_lengths):
-    """u and the attachment points, from the profile states and the feedback of eq. (17).
-
-    ``radius`` (r̂) and ``offset_lengths`` (2|b̂|) per tether may be symbolic: the laws
-    read them as parameters.
-    """
-    nt = layout.n_tethers
-    offsets = OffsetControl(radius=(1.0,) * nt, saturation=saturation)
-    tension = TensionControl(offset_lengths=(0.0,) * nt)
-    offset_params = ca.vertcat(gains[:4], radius)
-    tension_params = ca.vertcat(gains[4:6], offset_lengths)
-    lengths = [(profile[3 * j], profile[3 * j + 1]) for j in range(nt)]
+def _inputs_expression(manoeuvre, layout, theta, x, profile, gains):
+    """u and the attachment points, from the profile states and the feedback of eq. (17)."""
+    system = manoeuvre.system
+    offsets = OffsetControl(radius=tuple(manoeuvre.offset_radius), saturation=manoeuvre.saturation)
+    tension = TensionControl(offset_lengths=tuple(system.offset_lengths))
+    offset_params = ca.vertcat(gains[:4], ca.DM(manoeuvre.offset_radius))
+    tension_params = ca.vertcat(gains[4:6], ca.DM(system.offset_lengths))
+    lengths = [(profile[3 * j], profile[3 * j + 1]) for j in range(layout.n_tethers)]
     points = offsets.expression(layout, theta, x, offset_params)
     forces = tension.expression(layout, theta, x, lengths, tension_params)
     entries = []
-    for j in range(nt):
+    for j in range(layout.n_tethers):
         entries += [lengths[j][0], lengths[j][1], points[j][0], points[j][1], forces[j]]
     return ca.vertcat(*entries), points
 
