@@ -159,3 +159,26 @@ def test_angular_momentum_screen_matches_eqs_9_and_10(name, overrides):
         assert expected < 0 and "expect it infeasible" in warning
     else:
         assert warning is None
+
+
+def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkeypatch):
+    """If CVODES gives up in the interval-error check, the solve keeps the round it has,
+    verifies and writes it, and warns why the refinement stopped (no traceback)."""
+    from tssopt import ocp
+
+    def failing(*args, **kwargs):
+        raise RuntimeError("Error in Function::call for 'interval'\nCV_TOO_MUCH_WORK")
+
+    monkeypatch.setattr(ocp, "interval_errors", failing)
+    out = tmp_path / "out"
+    settings = ["--set", "optimize.mesh.intervals=40", "--set", "optimize.refine.rounds=2"]
+    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *settings)
+    assert code == 0
+    summary = summary_of(out)
+    assert summary["status"] == "optimal"
+    assert len(summary["ipopt"]["rounds"]) == 1
+    assert summary["ipopt"]["rounds"][0]["max_interval_error"] is None
+    assert any(
+        "interval-error check failed (CV_TOO_MUCH_WORK)" in warning
+        for warning in summary["warnings"]
+    )

@@ -493,6 +493,12 @@ def _spin_screen(manoeuvre: ocp.Manoeuvre, settings: ocp.OcpSettings) -> str | N
     )
 
 
+def _last_line(error: Exception) -> str:
+    """The last line of a (CasADi) error message, the one that says what failed."""
+    lines = str(error).strip().splitlines()
+    return lines[-1] if lines else type(error).__name__
+
+
 def _failure_message(result: ocp.CollocationResult) -> str:
     if not result.constraint_margins:
         return f"IPOPT: {result.status}"
@@ -559,7 +565,13 @@ def optimize(
         )
         warnings += [w for w in solver_warnings if w not in warnings]
         checked = time.perf_counter()
-        errors = ocp.interval_errors(result, manoeuvre, settings)
+        try:
+            errors = ocp.interval_errors(result, manoeuvre, settings)
+        except RuntimeError as error:  # CVODES gave up on an interval: keep this round
+            errors = np.full(mesh.intervals, np.nan)
+            stop = f"mesh refinement stopped: the interval-error check failed ({_last_line(error)})"
+            warnings.append(stop)
+            log(f"warning: {stop}")
         result.interval_errors = errors
         rounds.append(
             {
@@ -583,7 +595,7 @@ def optimize(
             f"  IPOPT {result.status} after {result.iterations} iterations "
             f"({result.solve_time:.1f} s); largest interval error {errors.max():.2e}"
         )
-        if not result.success:
+        if not result.success or not np.all(np.isfinite(errors)):
             break
         if errors.max() <= settings.refine_tolerance:
             break
@@ -598,7 +610,13 @@ def optimize(
         mesh = ocp.refine_mesh(
             mesh, errors, settings.refine_tolerance, settings.degree, settings.max_intervals
         )
-        current = _warm_guess(result, manoeuvre, settings, mesh, reference)
+        try:
+            current = _warm_guess(result, manoeuvre, settings, mesh, reference)
+        except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
+            stop = f"mesh refinement stopped: replaying the optimum failed ({_last_line(error)})"
+            warnings.append(stop)
+            log(f"warning: {stop}")
+            break
 
     laws = result.profile_laws()
     optimal_inputs = manoeuvre.inputs(laws, result.gains)
