@@ -305,6 +305,12 @@ def attitude_components(layout: Layout) -> list[tuple[int, str]]:
     return components
 
 
+def error_line(error: Exception) -> str:
+    """The last line of a (CasADi) error message, the one that says what failed."""
+    lines = str(error).strip().splitlines()
+    return lines[-1] if lines else type(error).__name__
+
+
 # --- the per-point function --------------------------------------------------------------
 def _point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
     """At one collocation point: scaled residual, path-constraint values, integrands."""
@@ -557,9 +563,8 @@ def _nlp_point_function(manoeuvre, settings, free_gains):
         try:
             point, jacobian, hessian = (compile_function(f) for f in (point, jacobian, hessian))
         except RuntimeError as error:
-            lines = str(error).strip().splitlines()
             messages.append(
-                f"compiling the collocation functions failed ({lines[-1] if lines else error}); "
+                f"compiling the collocation functions failed ({error_line(error)}); "
                 "using CasADi's interpreter (slower)"
             )
     result = (
@@ -1473,9 +1478,8 @@ def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) 
                     "interval", "cvodes", dae, 0.0, 1.0, {**options, **jit_options(("-O1",))}
                 )
         except RuntimeError as error:
-            lines = str(error).strip().splitlines()
             warnings.warn(
-                f"compiling the interval integrator failed ({lines[-1] if lines else error}); "
+                f"compiling the interval integrator failed ({error_line(error)}); "
                 "using CasADi's interpreter (slower)",
                 RuntimeWarning,
                 stacklevel=3,

@@ -493,12 +493,6 @@ def _spin_screen(manoeuvre: ocp.Manoeuvre, settings: ocp.OcpSettings) -> str | N
     )
 
 
-def _last_line(error: Exception) -> str:
-    """The last line of a (CasADi) error message, the one that says what failed."""
-    lines = str(error).strip().splitlines()
-    return lines[-1] if lines else type(error).__name__
-
-
 def _failure_message(result: ocp.CollocationResult) -> str:
     if not result.constraint_margins:
         return f"IPOPT: {result.status}"
@@ -569,7 +563,10 @@ def optimize(
             errors = ocp.interval_errors(result, manoeuvre, settings)
         except RuntimeError as error:  # CVODES gave up on an interval: keep this round
             errors = np.full(mesh.intervals, np.nan)
-            stop = f"mesh refinement stopped: the interval-error check failed ({_last_line(error)})"
+            stop = (
+                "mesh refinement stopped: the interval-error check failed "
+                f"({ocp.error_line(error)})"
+            )
             warnings.append(stop)
             log(f"warning: {stop}")
         result.interval_errors = errors
@@ -613,7 +610,9 @@ def optimize(
         try:
             current = _warm_guess(result, manoeuvre, settings, mesh, reference)
         except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
-            stop = f"mesh refinement stopped: replaying the optimum failed ({_last_line(error)})"
+            stop = (
+                f"mesh refinement stopped: replaying the optimum failed ({ocp.error_line(error)})"
+            )
             warnings.append(stop)
             log(f"warning: {stop}")
             break
