@@ -32,13 +32,13 @@ DESIGNS = {
 
 def design_numbers(name: str) -> dict:
     """Solve one design of ``DESIGNS`` as ``tssopt solve`` does and return its pinned numbers."""
+    from tssopt.optimal import optimize
+    from tssopt.optimal.output import summary_of
     from tssopt.problem import load_problem
-    from tssopt.solve import optimize, settings_of, summary_of
 
     file, overrides = DESIGNS[name]
     problem = load_problem(PROBLEMS / f"{file}.yaml", overrides)
-    settings, guess = settings_of(problem)
-    report = optimize(problem, settings, guess=guess)
+    report = optimize(problem)
     summary = summary_of(report, problem)
     verification = summary["verification"]
     return {

@@ -6,18 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tssopt.control import FixedOffsets, NoTension, OffsetControl, TensionControl
 from tssopt.equilibrium import initial_state
 from tssopt.examples import orbit_samples, paper_initial_state, paper_system
-from tssopt.laws import (
-    ConstantLength,
-    FixedOffsets,
-    Inputs,
-    NoTension,
-    OffsetControl,
-    SineLaw,
-    TableLaw,
-    TensionControl,
-)
+from tssopt.inputs import Inputs
+from tssopt.laws import ConstantLength, SineLaw, TableLaw
 from tssopt.model import build_model
 from tssopt.problem import load_problem
 from tssopt.simulate import IntegratorOptions, simulate

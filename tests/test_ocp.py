@@ -4,10 +4,16 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from tssopt import ocp
+from tssopt.optimal.grid import Mesh, initial_mesh
+from tssopt.optimal.guess import initial_guess
+from tssopt.optimal.manoeuvre import manoeuvre_of
+from tssopt.optimal.nlp import ipopt_options, solve_collocation
+from tssopt.optimal.physics import relative_coordinates
+from tssopt.optimal.refinement import interval_errors, refine_mesh
+from tssopt.optimal.settings import OcpSettings
+from tssopt.optimal.transcription import Transcription
 from tssopt.problem import load_problem
 from tssopt.simulate import IntegratorOptions, simulate
-from tssopt.solve import _initial_guess, manoeuvre_of
 
 PROBLEMS = "problems"
 
@@ -41,11 +47,11 @@ CONFIGURATIONS = {
 def test_assembled_derivatives_equal_casadi_ad(fig5, name):
     """grad f, jac g and the Hessian of the Lagrangian, assembled point by point, equal
     CasADi's automatic derivatives of the same NLP at a perturbed point."""
-    settings = ocp.OcpSettings(intervals=3, jit=False, **CONFIGURATIONS[name])
+    settings = OcpSettings(intervals=3, jit=False, **CONFIGURATIONS[name])
     manoeuvre = manoeuvre_of(fig5, settings)
-    mesh = ocp.Mesh(breakpoints=np.linspace(0.0, 1.0, 4), end=3)
-    guess, _ = _initial_guess("smooth", manoeuvre, settings, mesh, fig5.initial_state(), None)
-    nlp = ocp.Transcription(manoeuvre, settings, mesh, guess)
+    mesh = Mesh(breakpoints=np.linspace(0.0, 1.0, 4), end=3)
+    guess, _ = initial_guess("smooth", manoeuvre, settings, mesh, None)
+    nlp = Transcription(manoeuvre, settings, mesh, guess)
     rng = np.random.default_rng(0)
     w = nlp.w0 * (1 + 0.01 * rng.standard_normal(nlp.w0.size)) + 1e-3 * rng.standard_normal(
         nlp.w0.size
@@ -73,17 +79,17 @@ def test_assembled_derivatives_equal_casadi_ad(fig5, name):
 
 
 def test_refine_mesh_splits_where_the_error_is_and_respects_the_limit():
-    mesh = ocp.Mesh(breakpoints=np.linspace(0.0, 1.0, 6), end=4)
+    mesh = Mesh(breakpoints=np.linspace(0.0, 1.0, 6), end=4)
     errors = np.array([1e-3, 1e-6, 2e-4, 1e-6, 1e-8])
-    refined = ocp.refine_mesh(mesh, errors, tolerance=1e-4, degree=3, limit=100)
+    refined = refine_mesh(mesh, errors, tolerance=1e-4, degree=3, limit=100)
     # (1e-3/1e-4)^(1/4) = 1.78 -> 2 parts; 2e-4 -> 2 parts; the others stay.
     assert refined.intervals == 7
     np.testing.assert_allclose(refined.breakpoints[:3], [0.0, 0.1, 0.2])
     assert refined.end == 6  # the manoeuvre's end stays a mesh point
     np.testing.assert_allclose(refined.breakpoints[refined.end], 0.8)
-    many = ocp.refine_mesh(mesh, np.array([1e4, 1e-6, 1.0, 1e-6, 1e-8]), 1e-4, 3, limit=100)
+    many = refine_mesh(mesh, np.array([1e4, 1e-6, 1.0, 1e-6, 1e-8]), 1e-4, 3, limit=100)
     assert many.intervals == 8 + 1 + 8 + 1 + 1  # capped at 8 parts
-    limited = ocp.refine_mesh(mesh, np.array([1e4, 1e-6, 1.0, 1e-6, 1e-8]), 1e-4, 3, limit=12)
+    limited = refine_mesh(mesh, np.array([1e4, 1e-6, 1.0, 1e-6, 1e-8]), 1e-4, 3, limit=12)
     assert limited.intervals == 12
     # The worst interval keeps its split; the lesser one gives up first.
     assert np.diff(limited.breakpoints)[0] == pytest.approx(0.2 / 8)
@@ -102,7 +108,7 @@ def test_collocation_error_falls_at_the_order_of_radau_collocation():
     problem = load_problem(f"{PROBLEMS}/fig5.yaml", ["system.C=1e6"])
     errors = []
     for intervals in (20, 40, 80):
-        settings = ocp.OcpSettings(
+        settings = OcpSettings(
             intervals=intervals,
             free_profile=False,
             jit=False,
@@ -110,9 +116,9 @@ def test_collocation_error_falls_at_the_order_of_radau_collocation():
             weights={"attitude": 1.0},
         )
         manoeuvre = manoeuvre_of(problem, settings)
-        mesh = ocp.initial_mesh(manoeuvre, settings)
-        guess, _ = _initial_guess("sine", manoeuvre, settings, mesh, problem.initial_state(), None)
-        result, transcription, _ = ocp.solve_collocation(manoeuvre, settings, mesh, guess)
+        mesh = initial_mesh(manoeuvre, settings)
+        guess, _ = initial_guess("sine", manoeuvre, settings, mesh, None)
+        result, transcription, _ = solve_collocation(manoeuvre, settings, mesh, guess)
         assert result.success, result.status
         replay = simulate(
             manoeuvre.system,
@@ -121,7 +127,7 @@ def test_collocation_error_falls_at_the_order_of_radau_collocation():
             inputs=manoeuvre.inputs(result.profile_laws(), result.gains),
             options=IntegratorOptions(rtol=1e-11, atol=1e-13),
         )
-        transform = ocp.relative_coordinates(transcription.layout)
+        transform = relative_coordinates(transcription.layout)
         collocated = transform @ result.states[-1]
         simulated = transform @ replay.states[-1]
         scale = np.maximum(np.abs(transform @ result.states.T).max(axis=1), 1e-6)
@@ -137,11 +143,11 @@ def test_hsl_solver_without_its_library_falls_back_to_mumps_with_a_warning(tmp_p
         ipopt = {"linear_solver": "ma57"}
         if library is not None:
             ipopt["hsl_library"] = str(library)
-        options, warnings = ocp.ipopt_options(ocp.OcpSettings(ipopt=ipopt), verbose=False)
+        options, warnings = ipopt_options(OcpSettings(ipopt=ipopt), verbose=False)
         assert options["ipopt.linear_solver"] == "mumps"
         assert len(warnings) == 1 and "ma57" in warnings[0] and "using MUMPS" in warnings[0]
-    options, warnings = ocp.ipopt_options(
-        ocp.OcpSettings(ipopt={"linear_solver": "spral", "max_iter": 7, "warm_start": True}),
+    options, warnings = ipopt_options(
+        OcpSettings(ipopt={"linear_solver": "spral", "max_iter": 7, "warm_start": True}),
         verbose=False,
     )
     assert options["ipopt.linear_solver"] == "spral" and not warnings
@@ -154,21 +160,21 @@ def test_interval_errors_equal_idas_runs_restarted_at_each_interval(fig5, profil
     independent IDAS runs of the full input law, restarted at each interval's start."""
     import dataclasses
 
-    settings = ocp.OcpSettings(
+    settings = OcpSettings(
         intervals=12, free_profile=False, jit=False, grading="uniform", weights={"attitude": 1.0}
     )
     manoeuvre = manoeuvre_of(fig5, settings)
-    mesh = ocp.initial_mesh(manoeuvre, settings)
-    guess, _ = _initial_guess("sine", manoeuvre, settings, mesh, fig5.initial_state(), None)
-    result, transcription, _ = ocp.solve_collocation(manoeuvre, settings, mesh, guess)
+    mesh = initial_mesh(manoeuvre, settings)
+    guess, _ = initial_guess("sine", manoeuvre, settings, mesh, None)
+    result, transcription, _ = solve_collocation(manoeuvre, settings, mesh, guess)
     assert result.success, result.status
     if profile == "piecewise cubic":
         # The profile states and jerk of the NLP as a free profile's cubic pieces.
         result = dataclasses.replace(result, given_laws=None)
         settings = dataclasses.replace(settings, free_profile=True)
-    errors = ocp.interval_errors(result, manoeuvre, settings)
+    errors = interval_errors(result, manoeuvre, settings)
     inputs = manoeuvre.inputs(result.profile_laws(), result.gains)
-    transform = ocp.relative_coordinates(transcription.layout)
+    transform = relative_coordinates(transcription.layout)
     scale = np.maximum(np.abs(transform @ result.states.T).max(axis=1), 1e-6)
     first = np.arange(mesh.intervals) * (settings.degree + 1)
     checked = 0

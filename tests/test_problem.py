@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 import yaml
 
-from tssopt.laws import OffsetControl, SineLaw, TableLaw, TensionControl
+from tssopt.control import OffsetControl, TensionControl
+from tssopt.laws import SineLaw, TableLaw
 from tssopt.model import build_model
 from tssopt.problem import ProblemError, apply_override, load_problem, parse_problem
 

@@ -11,16 +11,10 @@ import pytest
 
 from tssopt import analytic
 from tssopt.cli import main
+from tssopt.optimal import SOLVE_FILES
+from tssopt.optimal.manoeuvre import manoeuvre_of, predicted_final_spin_rate, spin_screen
 from tssopt.problem import ProblemError, load_problem
 from tssopt.results import read_csv
-from tssopt.solve import (
-    SOLVE_FILES,
-    OptimizationError,
-    _spin_screen,
-    manoeuvre_of,
-    predicted_final_spin_rate,
-    settings_of,
-)
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
 PAPER_STEADY_STATE_DEG = {"chi": 2.5e-3, "phi": 1.5e-4, "gamma": 3.5e-3, "eta": 2.2e-4}
@@ -35,11 +29,8 @@ def summary_of(directory: Path) -> dict:
 
 
 def test_start_gains_outside_their_bounds_are_named(tmp_path):
-    problem = load_problem(PROBLEMS / "deploy.yaml", ["optimize.gains.mu_phi=[0.01, 0.5]"])
-    with pytest.raises(
-        OptimizationError, match=r"control\.offset\.mu_phi = 0\.001 .*\[0\.01, 0\.5\]"
-    ):
-        settings_of(problem)
+    with pytest.raises(ProblemError, match=r"control\.offset\.mu_phi = 0\.001 .*\[0\.01, 0\.5\]"):
+        load_problem(PROBLEMS / "deploy.yaml", ["optimize.gains.mu_phi=[0.01, 0.5]"])
     out = tmp_path / "out"
     code = solve(PROBLEMS / "deploy.yaml", "-o", out, "--set", "optimize.gains.mu_phi=[0.01,0.5]")
     assert code == 2
@@ -145,7 +136,7 @@ def test_deploying_too_far_is_reported_infeasible_with_the_reason(tmp_path, caps
 )
 def test_angular_momentum_screen_matches_eqs_9_and_10(name, overrides):
     problem = load_problem(PROBLEMS / f"{name}.yaml", overrides)
-    settings, _ = settings_of(problem)
+    settings = problem.optimize
     manoeuvre = manoeuvre_of(problem, settings)
     extra = problem.system.offset_lengths[0]  # the centre distance is l0 + 2 r̂
     start, final = manoeuvre.start_lengths + extra, manoeuvre.final_lengths + extra
@@ -154,7 +145,7 @@ def test_angular_momentum_screen_matches_eqs_9_and_10(name, overrides):
     else:
         expected = analytic.spin_rate_after_three_body(manoeuvre.spin_rate, start, final)
     assert predicted_final_spin_rate(manoeuvre) == pytest.approx(expected, rel=1e-12)
-    warning = _spin_screen(manoeuvre, settings)
+    warning = spin_screen(manoeuvre, settings)
     if "tethers.0.to=4000" in overrides:
         assert expected < 0 and "expect it infeasible" in warning
     else:
@@ -164,12 +155,12 @@ def test_angular_momentum_screen_matches_eqs_9_and_10(name, overrides):
 def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkeypatch):
     """If CVODES gives up in the interval-error check, the solve keeps the round it has,
     verifies and writes it, and warns why the refinement stopped (no traceback)."""
-    from tssopt import ocp
+    from tssopt.optimal import driver
 
     def failing(*args, **kwargs):
         raise RuntimeError("Error in Function::call for 'interval'\nCV_TOO_MUCH_WORK")
 
-    monkeypatch.setattr(ocp, "interval_errors", failing)
+    monkeypatch.setattr(driver, "interval_errors", failing)
     out = tmp_path / "out"
     settings = ["--set", "optimize.mesh.intervals=40", "--set", "optimize.refine.rounds=2"]
     code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *settings)

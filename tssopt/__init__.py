@@ -5,6 +5,7 @@ System", Journal of Spacecraft and Rockets 42 (2005). The model is nondimensiona
 the true anomaly θ as the independent variable (see :mod:`tssopt.params`).
 """
 
+from tssopt.control import FixedOffsets, NoTension, OffsetControl, TensionControl
 from tssopt.equilibrium import (
     AttitudeRates,
     Equilibrium,
@@ -12,16 +13,8 @@ from tssopt.equilibrium import (
     initial_state,
     steady_spin,
 )
-from tssopt.laws import (
-    ConstantLength,
-    FixedOffsets,
-    Inputs,
-    NoTension,
-    OffsetControl,
-    SineLaw,
-    TableLaw,
-    TensionControl,
-)
+from tssopt.inputs import Inputs
+from tssopt.laws import ConstantLength, SineLaw, TableLaw
 from tssopt.model import Layout, TetherArrayModel, build_model
 from tssopt.params import (
     PhysicalParameters,

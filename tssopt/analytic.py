@@ -16,6 +16,8 @@ import numpy as np
 import scipy.optimize
 from scipy.special import ellipj, ellipk
 
+from tssopt.params import TWO_PI
+
 __all__ = [
     "SQRT3",
     "deployment_limit_three_body",
@@ -56,9 +58,9 @@ def sine_law(theta, *, start_length, final_length, duration, start=0.0):
         l0(θ) and l0'(θ).
     """
     theta = np.asarray(theta, dtype=float)
-    elapsed = theta - 2 * math.pi * start
+    elapsed = theta - TWO_PI * start
     phase = elapsed / (4 * duration)
-    inside = (elapsed >= 0) & (elapsed < 2 * math.pi * duration)
+    inside = (elapsed >= 0) & (elapsed < TWO_PI * duration)
     change = final_length - start_length
     length = np.where(
         inside,
@@ -75,9 +77,9 @@ def sine_law_higher_derivatives(theta, *, start_length, final_length, duration, 
     l0" = -(Δ/4τ)² sin φ and l0''' = -(Δ/4τ)³ cos φ, φ = (θ - θ0)/4τ, Δ = l_f - l_s.
     """
     theta = np.asarray(theta, dtype=float)
-    elapsed = theta - 2 * math.pi * start
+    elapsed = theta - TWO_PI * start
     phase = elapsed / (4 * duration)
-    inside = (elapsed >= 0) & (elapsed < 2 * math.pi * duration)
+    inside = (elapsed >= 0) & (elapsed < TWO_PI * duration)
     change = final_length - start_length
     acceleration = np.where(inside, -change / (4 * duration) ** 2 * np.sin(phase), 0.0)
     jerk = np.where(inside, -change / (4 * duration) ** 3 * np.cos(phase), 0.0)

@@ -7,7 +7,6 @@ written), 2 for bad input (nothing is written).
 from __future__ import annotations
 
 import argparse
-import math
 import platform
 import sys
 import time
@@ -19,6 +18,7 @@ import casadi
 from tssopt import __version__
 from tssopt.equilibrium import EquilibriumError
 from tssopt.metrics import trajectory_metrics
+from tssopt.params import TWO_PI
 from tssopt.plotting import plot_trajectory
 from tssopt.problem import Problem, ProblemError, load_problem
 from tssopt.reproduce import CASES as REPRODUCE_CASES
@@ -132,8 +132,8 @@ class _ProgressPrinter:
         if self.quiet or progress.elapsed < self.delay:
             return
         line = (
-            f"  {100 * progress.fraction:5.1f}%  θ = {progress.theta / (2 * math.pi):.4f} of "
-            f"{progress.theta_end / (2 * math.pi):.4f} orbits  {progress.elapsed:6.1f} s  "
+            f"  {100 * progress.fraction:5.1f}%  θ = {progress.theta / TWO_PI:.4f} of "
+            f"{progress.theta_end / TWO_PI:.4f} orbits  {progress.elapsed:6.1f} s  "
             f"{progress.steps} steps"
         )
         end = "\r" if self.interactive else "\n"
@@ -201,7 +201,7 @@ def _simulate(arguments) -> int:
 
 
 def _solve(arguments) -> int:
-    from tssopt.solve import SOLVE_FILES, OptimizationError, optimize, settings_of, write_solution
+    from tssopt.optimal import SOLVE_FILES, OptimizationError, optimize, write_solution
 
     try:
         problem = load_problem(arguments.problem, arguments.overrides)
@@ -219,8 +219,7 @@ def _solve(arguments) -> int:
             print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
 
     try:
-        settings, guess = settings_of(problem)
-        report = optimize(problem, settings, guess=guess, verbose=not arguments.quiet, log=log)
+        report = optimize(problem, verbose=not arguments.quiet, log=log)
     except OptimizationError as error:
         raise _BadInput([f"{arguments.problem}: {error}"]) from None
     except EquilibriumError as error:

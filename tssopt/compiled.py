@@ -19,11 +19,22 @@ import shlex
 import shutil
 import sys
 import tempfile
+import warnings
+from collections import OrderedDict
+from collections.abc import Callable, Hashable
 from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["cache_directory", "compile_function", "jit_options", "jit_workspace"]
+__all__ = [
+    "BoundedCache",
+    "build_integrator",
+    "cache_directory",
+    "compile_function",
+    "error_line",
+    "jit_options",
+    "jit_workspace",
+]
 
 CACHE_ENVIRONMENT = "TSSOPT_CACHE_DIR"
 _WRAPPER = Path(__file__).with_name("_object_cache.py")
@@ -104,3 +115,68 @@ def compile_function(function: ca.Function, flags: tuple[str, ...] = ("-O1",)) -
             function.name_out(),
             jit_options(flags),
         )
+
+
+def error_line(error: Exception) -> str:
+    """The last line of a (CasADi) error message, the one that says what failed."""
+    lines = str(error).strip().splitlines()
+    return lines[-1] if lines else type(error).__name__
+
+
+def build_integrator(
+    name: str,
+    plugin: str,
+    dae: dict,
+    t0: float,
+    grid,
+    options: dict,
+    *,
+    jit: dict | None,
+    failure: str,
+    stacklevel: int = 3,
+):
+    """``casadi.integrator``, compiled with the ``jit`` options when given.
+
+    If compiling fails (no working C compiler), warn ``failure`` with ``{}`` replaced by
+    why, and build the same integrator interpreted: the one fallback of every integrator
+    in tssopt.
+    """
+    if jit:
+        try:
+            # CasADi writes some generated C next to the working directory: build there.
+            with jit_workspace():
+                return ca.integrator(name, plugin, dae, t0, grid, {**options, **jit})
+        except RuntimeError as error:
+            message = failure.format(error_line(error))
+            warnings.warn(message, RuntimeWarning, stacklevel=stacklevel)
+    return ca.integrator(name, plugin, dae, t0, grid, options)
+
+
+class BoundedCache:
+    """A dict of at most ``size`` entries that forgets the least recently used first.
+
+    For the built CasADi objects kept per process (integrators, point functions, input
+    functions): each holds compiled code or a large expression graph, so none may grow
+    without bound in a long session (a sweep, a notebook).
+    """
+
+    def __init__(self, size: int):
+        self.size = size
+        self._entries: OrderedDict = OrderedDict()
+
+    def get(self, key: Hashable, build: Callable[[], object]):
+        """The entry of ``key``, built by ``build()`` and kept if it is new."""
+        if key in self._entries:
+            self._entries.move_to_end(key)
+            return self._entries[key]
+        value = build()
+        self._entries[key] = value
+        while len(self._entries) > self.size:
+            self._entries.popitem(last=False)
+        return value
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def clear(self) -> None:
+        self._entries.clear()

@@ -18,7 +18,9 @@ import casadi as ca
 import numpy as np
 import scipy.optimize
 
-from tssopt.laws import ConstantLength, FixedOffsets, Inputs
+from tssopt.control import FixedOffsets
+from tssopt.inputs import Inputs
+from tssopt.laws import ConstantLength
 from tssopt.model import build_model
 from tssopt.params import SystemParameters
 

@@ -6,14 +6,15 @@ every one of them talks about the same system when it says "Fig. 2a" or "zero of
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from tssopt.control import FixedOffsets
 from tssopt.equilibrium import AttitudeRates, initial_state
-from tssopt.laws import ConstantLength, FixedOffsets, Inputs, SineLaw
-from tssopt.params import SystemParameters
+from tssopt.inputs import Inputs
+from tssopt.laws import ConstantLength, SineLaw
+from tssopt.params import TWO_PI, SystemParameters
 
 __all__ = [
     "PAPER_C",
@@ -107,7 +108,7 @@ def sine_inputs(
 def orbit_samples(orbits: float, samples_per_orbit: int, start: float = 0.0) -> np.ndarray:
     """Evenly spaced true anomalies [rad] from ``start`` over ``orbits`` orbits (both ends)."""
     count = max(2, round(orbits * samples_per_orbit) + 1)
-    return 2.0 * math.pi * (start + np.linspace(0.0, orbits, count))
+    return TWO_PI * (start + np.linspace(0.0, orbits, count))
 
 
 def paper_initial_state(

@@ -1,9 +1,11 @@
-"""Input laws: what drives the model's inputs u (unstretched lengths, offsets, tension force).
+"""Length laws: the unstretched length l_j0(θ) of a tether and its θ-rate.
 
-An :class:`Inputs` combines one length law per tether, an offset law and a tension law
-into the model input ``u(θ, x)`` as a CasADi expression, so that the same law goes into
-IDAS and into collocation. Every law keeps its numbers (lengths, gains) as symbolic
-parameters: a simulator built for one law structure is reused for other values.
+The paper's sine deployment law (eq. 2), constant and tabulated lengths, the smooth
+step and the exact piecewise cubic of optimal profiles, and :class:`PointLength` (the
+length and rate given as values, as at a collocation point). Every law keeps its
+numbers as symbolic parameters, so a simulator built for one law structure is reused
+for other values; :class:`tssopt.inputs.Inputs` combines them with the control laws of
+:mod:`tssopt.control` into the model input u.
 """
 
 from __future__ import annotations
@@ -16,26 +18,18 @@ from typing import Protocol
 import casadi as ca
 import numpy as np
 
-from tssopt.model import Layout
+from tssopt.params import TWO_PI
 
 __all__ = [
     "ConstantLength",
     "CubicLaw",
-    "FixedOffsets",
-    "Inputs",
     "LengthLaw",
-    "NoTension",
-    "OffsetControl",
-    "OffsetLaw",
     "PiecewiseCubicLaw",
+    "PointLength",
     "SineLaw",
     "SmoothStepLaw",
     "TableLaw",
-    "TensionControl",
-    "TensionLaw",
 ]
-
-TWO_PI = 2.0 * math.pi
 
 
 class LengthLaw(Protocol):
@@ -49,28 +43,6 @@ class LengthLaw(Protocol):
 
     def expression(self, theta, params) -> tuple:
         """``(l0, dl0)``: the length and its θ-rate as CasADi expressions of θ."""
-
-
-class OffsetLaw(Protocol):
-    """Body-frame attachment points of every tether end."""
-
-    def parameter_values(self) -> np.ndarray: ...
-
-    def structure(self) -> Hashable: ...
-
-    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
-        """Per tether j, ``(near, far)``: (3,) vectors on satellites j and j+1."""
-
-
-class TensionLaw(Protocol):
-    """Generalised force Q_l on each separation l_j (tension control)."""
-
-    def parameter_values(self) -> np.ndarray: ...
-
-    def structure(self) -> Hashable: ...
-
-    def expression(self, layout: Layout, theta, x, lengths, params) -> list:
-        """Per tether j, Q_l_j; ``lengths`` holds the (l0, dl0) of each tether."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -91,6 +63,28 @@ class ConstantLength:
 
     def expression(self, theta, params) -> tuple:
         return params[0], 0 * theta
+
+
+@dataclass(frozen=True, kw_only=True)
+class PointLength:
+    """The length and its rate given as values: ``(l0, l0') = (length, rate)`` at any θ.
+
+    The length law of one collocation point, where (l0, l0') are the profile's NLP
+    variables there: with it the collocation builds its model input through
+    :class:`~tssopt.inputs.Inputs` exactly as the simulator does.
+    """
+
+    length: float = 0.0
+    rate: float = 0.0
+
+    def parameter_values(self) -> np.ndarray:
+        return np.array([self.length, self.rate], dtype=float)
+
+    def structure(self) -> Hashable:
+        return ()
+
+    def expression(self, theta, params) -> tuple:
+        return params[0], params[1]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -463,299 +457,3 @@ class PiecewiseCubicLaw:
         rate = b + s * (c + s * d / 2)
         inside = ca.logic_and(theta >= first, theta <= last)
         return length, ca.if_else(inside, rate, 0)
-
-
-@dataclass(frozen=True, kw_only=True)
-class FixedOffsets:
-    """Attachment points fixed in the body frames (no offset control).
-
-    Parameters
-    ----------
-    attachments : array-like, shape (n-1, 2, 3)
-        As :attr:`tssopt.params.SystemParameters.attachment_array`.
-    """
-
-    attachments: np.ndarray = field(repr=False)
-
-    def __post_init__(self) -> None:
-        points = np.array(self.attachments, dtype=float)
-        if points.ndim != 3 or points.shape[1:] != (2, 3):
-            raise ValueError(f"attachments: expected shape (n-1, 2, 3), got {points.shape}")
-        points.setflags(write=False)
-        object.__setattr__(self, "attachments", points)
-
-    def parameter_values(self) -> np.ndarray:
-        return self.attachments.reshape(-1)
-
-    def structure(self) -> Hashable:
-        return self.attachments.shape
-
-    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
-        return [
-            (params[6 * j : 6 * j + 3], params[6 * j + 3 : 6 * j + 6])
-            for j in range(layout.n_tethers)
-        ]
-
-
-@dataclass(frozen=True)
-class NoTension:
-    """No tension control: Q_l = 0."""
-
-    def parameter_values(self) -> np.ndarray:
-        return np.zeros(0)
-
-    def structure(self) -> Hashable:
-        return ()
-
-    def expression(self, layout: Layout, theta, x, lengths, params) -> list:
-        return [0 * theta for _ in range(layout.n_tethers)]
-
-
-def _saturated(first, second, limit):
-    """Scale the vector (first, second) smoothly into the disc of radius ``limit``.
-
-    ``v · tanh(|v|/limit) / (|v|/limit)``: the identity to within (|v|/limit)²/3 for small
-    v (1e-7 for the paper's 1e-3 rad attitudes), never longer than ``limit``.
-    """
-    ratio = ca.sqrt(first**2 + second**2 + 1e-300) / limit
-    factor = ca.tanh(ratio) / ratio
-    return first * factor, second * factor
-
-
-@dataclass(frozen=True, kw_only=True)
-class OffsetControl:
-    """Tether offset control, Kumar & Yasaka (2005) eq. (17), with a restoring pairing.
-
-    Each attachment point moves in the body plane perpendicular to the tether (x, z) so
-    that the tension gives a restoring torque, its distance from the mass centre staying
-    r̂: ``b = ±sqrt(r̂² - a² - c²)``. With the tether along body y, a tension T along ±y
-    applied at (a, b, c) gives the torque ±(-c T, 0, a T): the z-offset c makes the
-    pitch torque and the x-offset a the roll torque. So, on the satellite at the near
-    end of tether j (tension along +y) and at its far end (along -y),
-
-    - ``c = ±(μ_α χ' + ν_α χ)``, χ = α_i - β_j the pitch of the satellite relative to
-      that tether (the paper's â with α);
-    - ``a = ∓(μ_φ φ' + ν_φ φ)`` (the paper's ĉ with φ).
-
-    The paper's eq. (17) pairs â with α and ĉ with φ and feeds back α itself, which
-    grows without bound on a spinning line; NOTES.md records why this mapping is the
-    restoring one. (a, c) is saturated smoothly at ``saturation`` r̂ so that b stays
-    real. With all gains zero the offsets are exactly the fixed (0, ±r̂, 0).
-
-    Parameters
-    ----------
-    mu_alpha, nu_alpha, mu_phi, nu_phi : float
-        Derivative and proportional gains of eq. (17) (nondimensional: offset per rad).
-    radius : sequence of float
-        r̂ of each tether (both ends).
-    saturation : float
-        Largest |(a, c)| as a fraction of r̂, in (0, 1).
-    """
-
-    mu_alpha: float = 0.0
-    nu_alpha: float = 0.0
-    mu_phi: float = 0.0
-    nu_phi: float = 0.0
-    radius: tuple = (2.0,)
-    saturation: float = 0.9
-
-    def __post_init__(self) -> None:
-        for name in ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"{name} = {value!r}: gains must be finite")
-        radius = tuple(float(r) for r in np.atleast_1d(self.radius))
-        if not all(math.isfinite(r) and r > 0 for r in radius):
-            raise ValueError(f"radius = {radius!r}: offset control needs r̂ > 0")
-        object.__setattr__(self, "radius", radius)
-        if not 0 < self.saturation < 1:
-            raise ValueError(f"saturation = {self.saturation!r}: must lie in (0, 1)")
-
-    @property
-    def gains(self) -> dict[str, float]:
-        return {
-            "mu_alpha": self.mu_alpha,
-            "nu_alpha": self.nu_alpha,
-            "mu_phi": self.mu_phi,
-            "nu_phi": self.nu_phi,
-        }
-
-    def parameter_values(self) -> np.ndarray:
-        return np.array([*self.gains.values(), *self.radius])
-
-    def structure(self) -> Hashable:
-        return (len(self.radius), self.saturation)
-
-    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
-        mu_alpha, nu_alpha, mu_phi, nu_phi = (params[k] for k in range(4))
-        if len(self.radius) != layout.n_tethers:
-            raise ValueError(f"radius: {len(self.radius)} values for {layout.n_tethers} tethers")
-        points = []
-        for j in range(layout.n_tethers):
-            radius = params[4 + j]
-            ends = []
-            for satellite, sign in ((j, 1.0), (j + 1, -1.0)):
-                chi = x[layout.alpha(satellite)] - x[layout.beta(j)]
-                dchi = x[layout.rate(layout.alpha(satellite))] - x[layout.rate(layout.beta(j))]
-                phi = x[layout.phi(satellite)]
-                dphi = x[layout.rate(layout.phi(satellite))]
-                pitch = mu_alpha * dchi + nu_alpha * chi
-                roll = mu_phi * dphi + nu_phi * phi
-                a, c = _saturated(-sign * roll, sign * pitch, self.saturation * radius)
-                b = sign * ca.sqrt(radius**2 - a**2 - c**2)
-                ends.append(ca.vertcat(a, b, c))
-            points.append(tuple(ends))
-        return points
-
-
-@dataclass(frozen=True, kw_only=True)
-class TensionControl:
-    """Tension control of eq. (17): ``Q_l = -μ_l (l' - l0') - ν_l (l - l0 - 2|b̂|)``.
-
-    A generalised force on each separation l_j that damps its rate relative to the
-    commanded rate and pulls it towards the unstretched centre distance l0 + 2|b̂|.
-
-    Parameters
-    ----------
-    mu_l, nu_l : float
-        Derivative and proportional gains (per m2 L_ref Ω² and unit length or rate).
-    offset_lengths : sequence of float
-        2|b̂_j| of each tether: the centre distance the attachments add (2 r̂).
-    """
-
-    mu_l: float = 0.0
-    nu_l: float = 0.0
-    offset_lengths: tuple = (4.0,)
-
-    def __post_init__(self) -> None:
-        for name in ("mu_l", "nu_l"):
-            value = getattr(self, name)
-            if not math.isfinite(value):
-                raise ValueError(f"{name} = {value!r}: gains must be finite")
-        object.__setattr__(
-            self, "offset_lengths", tuple(float(v) for v in np.atleast_1d(self.offset_lengths))
-        )
-
-    @property
-    def gains(self) -> dict[str, float]:
-        return {"mu_l": self.mu_l, "nu_l": self.nu_l}
-
-    def parameter_values(self) -> np.ndarray:
-        return np.array([self.mu_l, self.nu_l, *self.offset_lengths])
-
-    def structure(self) -> Hashable:
-        return (len(self.offset_lengths),)
-
-    def expression(self, layout: Layout, theta, x, lengths, params) -> list:
-        mu_l, nu_l = params[0], params[1]
-        forces = []
-        for j in range(layout.n_tethers):
-            l0, dl0 = lengths[j]
-            separation = x[layout.length(j)]
-            rate = x[layout.rate(layout.length(j))]
-            forces.append(-mu_l * (rate - dl0) - nu_l * (separation - l0 - params[2 + j]))
-        return forces
-
-
-def _split(values: ca.SX, sizes: list[int]) -> list:
-    parts, start = [], 0
-    for size in sizes:
-        parts.append(values[start : start + size])
-        start += size
-    return parts
-
-
-@dataclass(frozen=True, kw_only=True)
-class Inputs:
-    """The model input u(θ, x): one length law per tether, an offset law, a tension law.
-
-    Parameters
-    ----------
-    lengths : tuple of LengthLaw
-        One per tether.
-    offsets : OffsetLaw
-        Attachment points (fixed, or moved by feedback).
-    tension : TensionLaw
-        Generalised force on l_j (default: none).
-    """
-
-    lengths: tuple
-    offsets: OffsetLaw
-    tension: TensionLaw = NoTension()
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "lengths", tuple(self.lengths))
-        if not self.lengths:
-            raise ValueError("lengths: need one length law per tether")
-
-    @property
-    def n_tethers(self) -> int:
-        return len(self.lengths)
-
-    def _components(self) -> list:
-        return [*self.lengths, self.offsets, self.tension]
-
-    def structure(self) -> Hashable:
-        """A hashable key: equal keys give the same expression for any parameter values."""
-        return tuple((type(c).__name__, c.structure()) for c in self._components())
-
-    def parameter_values(self) -> np.ndarray:
-        """All law parameters, concatenated in component order."""
-        return np.concatenate([c.parameter_values() for c in self._components()])
-
-    def _sizes(self) -> list[int]:
-        return [len(c.parameter_values()) for c in self._components()]
-
-    def expression(self, layout: Layout, theta, x, params):
-        """The input vector u as a CasADi expression of θ, x and the law parameters."""
-        if layout.n_tethers != self.n_tethers:
-            raise ValueError(
-                f"inputs have {self.n_tethers} length laws for a model with "
-                f"{layout.n_tethers} tethers"
-            )
-        parts = _split(params, self._sizes())
-        lengths = [
-            law.expression(theta, part) for law, part in zip(self.lengths, parts, strict=False)
-        ]
-        offsets = self.offsets.expression(layout, theta, x, parts[-2])
-        forces = self.tension.expression(layout, theta, x, lengths, parts[-1])
-        entries = []
-        for j in range(layout.n_tethers):
-            l0, dl0 = lengths[j]
-            near, far = offsets[j]
-            entries += [l0, dl0, near, far, forces[j]]
-        return ca.vertcat(*entries)
-
-    def evaluate(self, theta: float, x: np.ndarray) -> np.ndarray:
-        """Numeric u at one θ and state."""
-        function = self.function(Layout(_n_bodies_of(len(x))))
-        return np.asarray(function(theta, x, self.parameter_values())).ravel()
-
-    def commanded_lengths(self, theta: float) -> tuple[np.ndarray, np.ndarray]:
-        """``(l0, l0')`` of every tether at θ (length laws depend on θ only)."""
-        layout = Layout(self.n_tethers + 1)
-        u = self.evaluate(theta, np.zeros(layout.n_states))
-        lengths = [u[layout.input_index(j, "l0")] for j in range(self.n_tethers)]
-        rates = [u[layout.input_index(j, "dl0")] for j in range(self.n_tethers)]
-        return np.array(lengths), np.array(rates)
-
-    def function(self, layout: Layout) -> ca.Function:
-        """``u(θ, x, law parameters)`` as a CasADi Function (cached per structure)."""
-        key = (layout.n_bodies, self.structure())
-        function = _INPUT_FUNCTIONS.get(key)
-        if function is None:
-            theta = ca.SX.sym("theta")
-            x = ca.SX.sym("x", layout.n_states)
-            params = ca.SX.sym("law", len(self.parameter_values()))
-            u = self.expression(layout, theta, x, params)
-            function = ca.Function("inputs", [theta, x, params], [u], ["theta", "x", "law"], ["u"])
-            _INPUT_FUNCTIONS[key] = function
-        return function
-
-
-def _n_bodies_of(n_states: int) -> int:
-    """n from the state length 2 (3n + 3(n - 1)) = 12 n - 6."""
-    return (n_states + 6) // 12
-
-
-_INPUT_FUNCTIONS: dict = {}

@@ -8,15 +8,25 @@ import numpy as np
 
 from tssopt.trajectory import Trajectory
 
-__all__ = ["SPIN_CONDITION", "spin_margin", "trajectory_metrics"]
+__all__ = ["SPIN_CONDITION", "spin_margin", "spin_threshold", "trajectory_metrics"]
 
 SPIN_CONDITION = math.sqrt(3.0)
 """The steady-spin condition |β'| > √3 |cos β| of eq. (11)."""
 
 
+def spin_threshold(beta, margin: float = 0.0):
+    """(1 + margin) √3 |cos β|: the least |β'| that keeps the line rotating (eq. 11).
+
+    The one statement of the spin condition for the simulator's metrics and the design
+    code (the NLP imposes it squared, :func:`tssopt.optimal.constraints.spin_slack_squared`;
+    the closed forms of :mod:`tssopt.analytic` state it in their own terms).
+    """
+    return (1.0 + margin) * SPIN_CONDITION * np.abs(np.cos(beta))
+
+
 def spin_margin(beta: np.ndarray, spin_rate: np.ndarray) -> np.ndarray:
     """|β'| - √3 |cos β|: positive while the line keeps rotating (eq. 11)."""
-    return np.abs(spin_rate) - SPIN_CONDITION * np.abs(np.cos(beta))
+    return np.abs(spin_rate) - spin_threshold(beta)
 
 
 def _peak(values: np.ndarray) -> float:

@@ -29,6 +29,7 @@ import numpy as np
 __all__ = [
     "EARTH_MU",
     "EARTH_RADIUS",
+    "TWO_PI",
     "PhysicalParameters",
     "ReferenceScales",
     "SystemParameters",
@@ -45,6 +46,9 @@ EARTH_MU = 3.986004418e14
 
 EARTH_RADIUS = 6_378_137.0
 """Earth's equatorial radius [m] (WGS-84)."""
+
+TWO_PI = 2.0 * math.pi
+"""Radians of true anomaly per orbit: θ [rad] = TWO_PI × orbits (the time unit of the files)."""
 
 
 def mean_motion_from_altitude(
@@ -464,7 +468,7 @@ class ReferenceScales:
     @property
     def orbital_period(self) -> float:
         """2π / Ω [s]."""
-        return 2.0 * math.pi / self.rate
+        return TWO_PI / self.rate
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -11,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from tssopt.params import TWO_PI
 from tssopt.trajectory import Trajectory
 
 __all__ = [
@@ -142,7 +143,7 @@ def plot_profiles(report, title: str = ""):
     figure, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
     result = report.result
     theta = np.linspace(result.theta[0], result.theta[-1], 2000)
-    orbits = theta / (2 * np.pi)
+    orbits = theta / TWO_PI
     for j, (law, sine) in enumerate(
         zip(result.profile_laws(), report.manoeuvre.sine_laws(), strict=True), start=1
     ):

@@ -10,30 +10,23 @@ per mistake, each naming the key path, the value and what is allowed.
 
 from __future__ import annotations
 
-import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Any
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+from pydantic import ValidationError
 
+from tssopt.control import OFFSET_GAINS
 from tssopt.equilibrium import AttitudeRates, initial_state
-from tssopt.laws import (
-    ConstantLength,
-    FixedOffsets,
-    Inputs,
-    NoTension,
-    OffsetControl,
-    SineLaw,
-    TableLaw,
-    TensionControl,
-)
-from tssopt.model import MAX_BODIES
+from tssopt.inputs import Inputs, control_gains, feedback_inputs
+from tssopt.laws import ConstantLength, SineLaw, TableLaw
+from tssopt.optimal.settings import OcpSettings, settings_from_spec
 from tssopt.params import (
+    TWO_PI,
     PhysicalParameters,
     ReferenceScales,
     SystemParameters,
@@ -41,273 +34,18 @@ from tssopt.params import (
     shape_problems,
     table1_physical,
 )
+from tssopt.schema import (
+    ConstantSpec,
+    ProblemError,
+    ProblemSpec,
+    SineSpec,
+    TableSpec,
+    format_path,
+    pydantic_problems,
+)
 from tssopt.simulate import IntegratorOptions
 
 __all__ = ["Problem", "ProblemError", "apply_override", "load_problem", "parse_problem"]
-
-TWO_PI = 2.0 * math.pi
-
-
-class ProblemError(ValueError):
-    """A problem file is wrong; ``problems`` holds one message per mistake."""
-
-    def __init__(self, problems: Sequence[str]):
-        self.problems = list(problems)
-        super().__init__("\n".join(self.problems))
-
-
-# --- numbers ---------------------------------------------------------------------------
-def _number(value: Any) -> float:
-    # PyYAML reads 1e8 (no dot) as a string: accept numeric strings, refuse booleans.
-    if isinstance(value, bool):
-        raise ValueError("expected a number, not a boolean")
-    if isinstance(value, int | float):
-        number = float(value)
-    elif isinstance(value, str):
-        try:
-            number = float(value)
-        except ValueError:
-            raise ValueError("expected a number") from None
-    else:
-        raise ValueError("expected a number")
-    if not math.isfinite(number):
-        raise ValueError("expected a finite number")
-    return number
-
-
-def _number_or_list(value: Any) -> tuple[float, ...]:
-    if isinstance(value, list | tuple):
-        if not value:
-            raise ValueError("expected a number or a non-empty list of numbers")
-        return tuple(_number(v) for v in value)
-    return (_number(value),)
-
-
-def _inertia_triples(value: Any) -> tuple[tuple[float, ...], ...]:
-    if not isinstance(value, list | tuple) or not value:
-        raise ValueError("expected [Ix, Iy, Iz] or one such list per satellite")
-    if all(not isinstance(v, list | tuple) for v in value):
-        value = [value]
-    triples = []
-    for triple in value:
-        numbers = _number_or_list(triple)
-        if len(numbers) != 3:
-            raise ValueError(f"expected [Ix, Iy, Iz], got {list(numbers)}")
-        triples.append(numbers)
-    return tuple(triples)
-
-
-def _positive_numbers(value: Any) -> tuple[float, ...]:
-    numbers = _number_or_list(value)
-    for number in numbers:
-        if not number > 0:
-            raise ValueError(f"{number!r} must be > 0")
-    return numbers
-
-
-def _non_negative_numbers(value: Any) -> tuple[float, ...]:
-    numbers = _number_or_list(value)
-    for number in numbers:
-        if not number >= 0:
-            raise ValueError(f"{number!r} must be >= 0")
-    return numbers
-
-
-Number = Annotated[float, BeforeValidator(_number)]
-Numbers = Annotated[tuple[float, ...], BeforeValidator(_number_or_list)]
-PositiveNumbers = Annotated[tuple[float, ...], BeforeValidator(_positive_numbers)]
-NonNegativeNumbers = Annotated[tuple[float, ...], BeforeValidator(_non_negative_numbers)]
-Inertias = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_inertia_triples)]
-
-
-class _Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
-
-
-class ScalesSpec(_Spec):
-    """Reference scales for the physical echo of a nondimensional problem."""
-
-    mass: Number = Field(gt=0, description="m2 [kg]")
-    length: Number = Field(gt=0, description="L_ref [m]")
-    rate: Number = Field(gt=0, description="mean motion Ω [rad/s]")
-
-
-class PhysicalSpec(_Spec):
-    """The system in SI units; tether lengths under ``tethers`` are then in metres."""
-
-    mass: PositiveNumbers = Field(description="kg, one per satellite (or one for all)")
-    inertia: Inertias = Field(description="[Ix, Iy, Iz] kg m², per satellite or one for all")
-    offset: NonNegativeNumbers = Field(description="radial attachment offset r [m], per tether")
-    EA: PositiveNumbers = Field(description="tether axial rigidity [N], per tether or one")
-    mean_motion: Number = Field(gt=0, description="Ω [rad/s]")
-
-
-class SystemSpec(_Spec):
-    bodies: int = Field(ge=2, le=MAX_BODIES)
-    C: PositiveNumbers | None = None
-    f: PositiveNumbers | None = None
-    g: PositiveNumbers | None = None
-    K1: Numbers | None = None
-    K2: Numbers | None = None
-    offset: NonNegativeNumbers | None = None
-    scales: ScalesSpec | None = None
-    physical: PhysicalSpec | None = None
-
-
-class OrbitSpec(_Spec):
-    e: Number = Field(default=0.0, ge=0, lt=1)
-
-
-class RatesSpec(_Spec):
-    chi: Number = 0.001
-    phi: Number = 0.001
-    gamma: Number = 0.001
-    eta: Number = 0.001
-
-
-class InitialSpec(_Spec):
-    spin_rate: Number
-    rates: RatesSpec = RatesSpec()
-    separation_rate: Literal["law", "zero"] = "law"
-
-
-class SineSpec(_Spec):
-    law: Literal["sine"]
-    from_: Number = Field(alias="from", gt=0)
-    to: Number = Field(gt=0)
-    orbits: Number = Field(gt=0)
-    start: Number = 0.0
-
-
-class ConstantSpec(_Spec):
-    law: Literal["constant"]
-    length: Number = Field(gt=0)
-
-
-class TableSpec(_Spec):
-    law: Literal["table"]
-    file: str | None = None
-    column: str = "l0_1"
-    orbits: Numbers | None = None
-    length: Numbers | None = None
-
-
-TetherSpec = Annotated[SineSpec | ConstantSpec | TableSpec, Field(discriminator="law")]
-
-
-class OffsetGainsSpec(_Spec):
-    mu_alpha: Number = Field(default=0.0, ge=0)
-    nu_alpha: Number = Field(default=0.0, ge=0)
-    mu_phi: Number = Field(default=0.0, ge=0)
-    nu_phi: Number = Field(default=0.0, ge=0)
-    saturation: Number = Field(default=0.9, gt=0, lt=1)
-
-
-class TensionGainsSpec(_Spec):
-    mu_l: Number = Field(default=0.0, ge=0)
-    nu_l: Number = Field(default=0.0, ge=0)
-
-
-class ControlSpec(_Spec):
-    offset: OffsetGainsSpec = OffsetGainsSpec()
-    tension: TensionGainsSpec = TensionGainsSpec()
-
-
-class SimulateSpec(_Spec):
-    orbits: Number = Field(default=1.0, gt=0)
-    samples_per_orbit: int = Field(default=2000, ge=1, le=10_000_000)
-    start: Number = 0.0
-    rtol: Number = Field(default=1e-8, gt=0, lt=1)
-    atol: Number = Field(default=1e-10, gt=0, lt=1)
-    method: Literal["idas-dae", "idas-ode", "cvodes"] = "idas-dae"
-    max_num_steps: int = Field(default=500_000, ge=1)
-    jit: bool = False
-
-
-_GAIN_NAMES = ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi", "mu_l", "nu_l")
-_OBJECTIVE_NAMES = ("attitude", "peak", "residual", "effort", "offset_motion", "time", "spin")
-
-
-def _bounds_pair(value: Any) -> tuple[float, float]:
-    numbers = _number_or_list(value)
-    if len(numbers) != 2 or not numbers[0] <= numbers[1]:
-        raise ValueError("expected [low, high] with low <= high")
-    return numbers
-
-
-Bounds = Annotated[tuple[float, float], BeforeValidator(_bounds_pair)]
-
-
-class ConstraintsSpec(_Spec):
-    min_strain: Number | None = Field(default=1e-6, ge=0)
-    min_tension: Number | None = Field(default=None, ge=0)
-    spin_margin: Number | None = Field(default=0.1, ge=0)
-    max_rate: Number | None = Field(default=None, gt=0)
-    max_acceleration: Number | None = Field(default=None, gt=0)
-    max_jerk: Number | None = Field(default=None, gt=0)
-    max_attitude_deg: Number | None = Field(default=None, gt=0)
-
-
-class BoundarySpec(_Spec):
-    initial_rate: Literal["law", "free"] | Number = "law"
-    initial_acceleration: Literal["free"] | Number = 0.0
-    final_rate: Literal["free"] | Number = 0.0
-    final_acceleration: Literal["free"] | Number = 0.0
-
-
-class DurationSpec(_Spec):
-    min: Number = Field(default=0.01, gt=0)
-    max: Number = Field(default=2.0, gt=0)
-
-
-class MeshSpec(_Spec):
-    intervals: int = Field(default=100, ge=2, le=20000)
-    degree: int = Field(default=3, ge=1, le=9)
-    points: Literal["radau", "legendre"] = "radau"
-    grading: Literal["spin", "uniform"] = "spin"
-
-
-class RefineSpec(_Spec):
-    tolerance: Number = Field(default=1e-4, gt=0)
-    rounds: int = Field(default=4, ge=0, le=20)
-    max_intervals: int = Field(default=1500, ge=2)
-
-
-class AttitudeWeightsSpec(_Spec):
-    chi: Number = Field(default=1.0, ge=0)
-    phi: Number = Field(default=1.0, ge=0)
-    gamma: Number = Field(default=1.0, ge=0)
-    eta: Number = Field(default=1.0, ge=0)
-
-
-class OptimizeSpec(_Spec):
-    """The ``optimize:`` section (``tssopt solve``); see docs/optimize.md."""
-
-    free: list[Literal["profile", "offset_gains", "tension_gains", "duration"]] = ["profile"]
-    objective: dict[str, Number] = Field(default_factory=lambda: {"attitude": 1.0, "effort": 1e-3})
-    attitude_weights: AttitudeWeightsSpec = AttitudeWeightsSpec()
-    target_spin_rate: Number | None = None
-    constraints: ConstraintsSpec = ConstraintsSpec()
-    boundary: BoundarySpec = BoundarySpec()
-    duration: DurationSpec = DurationSpec()
-    gains: dict[str, Bounds] = Field(default_factory=dict)
-    horizon: Number | None = Field(default=None, gt=0)
-    mesh: MeshSpec = MeshSpec()
-    refine: RefineSpec = RefineSpec()
-    guess: str = "smooth"
-    solver: dict[str, Any] = Field(default_factory=dict)
-
-
-class ProblemSpec(_Spec):
-    name: str = Field(min_length=1)
-    description: str = ""
-    system: SystemSpec
-    orbit: OrbitSpec = OrbitSpec()
-    initial: InitialSpec
-    tethers: list[TetherSpec] = Field(min_length=1)
-    control: ControlSpec = ControlSpec()
-    simulate: SimulateSpec = SimulateSpec()
-    optimize: OptimizeSpec | None = None
 
 
 # --- the validated problem ----------------------------------------------------------------
@@ -341,6 +79,8 @@ class Problem:
         Tolerances and method.
     spec : dict
         The file's content after overrides, as validated (for the echo).
+    optimize : OcpSettings or None
+        The ``optimize:`` section, translated and checked (``tssopt solve``).
     source : Path or None
         The file it came from.
     """
@@ -360,7 +100,7 @@ class Problem:
     options: IntegratorOptions
     spec: dict = field(repr=False)
     source: Path | None = None
-    optimize: OptimizeSpec | None = field(default=None, repr=False)
+    optimize: OcpSettings | None = field(default=None, repr=False)
     base: Path | None = None
 
     def theta(self) -> np.ndarray:
@@ -506,7 +246,7 @@ def apply_override(data: dict, assignment: str) -> None:
         raise ValueError(f"--set {path}: value {text!r} is not valid YAML") from None
     node: Any = data
     for depth, key in enumerate(keys[:-1]):
-        here = _format_path(keys[: depth + 1])
+        here = format_path(keys[: depth + 1])
         if isinstance(key, int):
             if not isinstance(node, list) or key >= len(node):
                 raise ValueError(f"--set {path}: {here} does not exist")
@@ -518,50 +258,10 @@ def apply_override(data: dict, assignment: str) -> None:
     last = keys[-1]
     if isinstance(last, int):
         if not isinstance(node, list) or last >= len(node):
-            raise ValueError(f"--set {path}: {_format_path(keys)} does not exist")
+            raise ValueError(f"--set {path}: {format_path(keys)} does not exist")
     elif not isinstance(node, dict):
-        raise ValueError(f"--set {path}: {_format_path(keys[:-1])} is not a mapping")
+        raise ValueError(f"--set {path}: {format_path(keys[:-1])} is not a mapping")
     node[last] = value
-
-
-def _format_path(location: Sequence) -> str:
-    text = ""
-    for key in location:
-        if isinstance(key, int):
-            text += f"[{key}]"
-        else:
-            text += ("." if text else "") + str(key)
-    return text or "(top level)"
-
-
-_UNION_TAGS = {"sine", "constant", "table"}
-
-
-def _pydantic_problems(error: ValidationError) -> list[str]:
-    problems = []
-    for item in error.errors():
-        location = list(item["loc"])
-        # Drop the discriminator tag pydantic inserts after a tether index.
-        location = [
-            key
-            for k, key in enumerate(location)
-            if not (key in _UNION_TAGS and k > 0 and isinstance(location[k - 1], int))
-        ]
-        where = _format_path(location)
-        message = item["msg"].removeprefix("Value error, ")
-        kind = item["type"]
-        if kind == "extra_forbidden":
-            problems.append(f"{where}: unknown key (value {item['input']!r})")
-        elif kind == "missing":
-            problems.append(f"{where}: required key is missing")
-        elif kind == "union_tag_invalid":
-            law = item["input"].get("law") if isinstance(item["input"], dict) else None
-            problems.append(f"{where}.law: {law!r} is not a law; allowed: sine, constant, table")
-        elif kind == "union_tag_not_found":
-            problems.append(f"{where}.law: required key is missing (sine, constant or table)")
-        else:
-            problems.append(f"{where}: {message} (got {item['input']!r})")
-    return problems
 
 
 def _broadcast(values, count: int, where: str, what: str, problems: list) -> tuple | None:
@@ -580,7 +280,7 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
     try:
         spec = ProblemSpec.model_validate(data)
     except ValidationError as error:
-        raise ProblemError(_pydantic_problems(error)) from None
+        raise ProblemError(pydantic_problems(error)) from None
     problems: list[str] = []
     n = spec.system.bodies
     system, scales, assumed, length_unit = _system(spec, problems)
@@ -595,10 +295,8 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         _length_law(t, k if len(tether_specs) > 1 else 0, length_unit, base, problems)
         for k, t in enumerate(tether_specs)
     ]
-    if spec.optimize is not None:
-        _check_optimize(spec.optimize, base, problems)
     gains = spec.control.offset
-    controlled = any(getattr(gains, k) for k in ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi"))
+    controlled = any(getattr(gains, k) for k in OFFSET_GAINS)
     if system is not None and controlled and np.any(system.offset_lengths == 0):
         problems.append(
             "control.offset: offset control moves the attachment points at distance r̂ from "
@@ -609,6 +307,14 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
     if len(laws) == 1:
         laws = laws * (n - 1)
     inputs = _inputs(spec, system, tuple(laws))
+    optimize = None
+    if spec.optimize is not None:
+        optimize = settings_from_spec(
+            spec.optimize,
+            orbits=spec.simulate.orbits,
+            start_gains=control_gains(inputs),
+            base=base,
+        )
     settings = spec.simulate
     options = IntegratorOptions(
         rtol=settings.rtol,
@@ -633,57 +339,9 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         options=options,
         spec=spec.model_dump(by_alias=True, exclude_none=True),
         source=source,
-        optimize=spec.optimize,
+        optimize=optimize,
         base=base,
     )
-
-
-def _check_optimize(spec: OptimizeSpec, base: Path | None, problems: list) -> None:
-    """Cross-key checks of the optimize section (types and ranges are the schema's)."""
-    for name, weight in spec.objective.items():
-        if name not in _OBJECTIVE_NAMES:
-            problems.append(
-                f"optimize.objective.{name}: unknown term; allowed: {', '.join(_OBJECTIVE_NAMES)}"
-            )
-        elif weight < 0:
-            problems.append(f"optimize.objective.{name}: {weight!r} must be >= 0")
-    if not any(spec.objective.values()):
-        problems.append("optimize.objective: every weight is zero; give at least one term")
-    if spec.objective.get("spin") and spec.target_spin_rate is None:
-        problems.append("optimize.target_spin_rate: required by the spin objective term")
-    if not spec.free:
-        problems.append(
-            "optimize.free: nothing to optimise; list any of profile, offset_gains, "
-            "tension_gains, duration"
-        )
-    if spec.objective.get("time") and "duration" not in spec.free:
-        problems.append("optimize.objective.time: needs 'duration' in optimize.free")
-    if "duration" in spec.free and spec.horizon is not None:
-        problems.append("optimize.horizon: with a free duration the window is the manoeuvre")
-    for name in spec.gains:
-        if name not in _GAIN_NAMES:
-            problems.append(
-                f"optimize.gains.{name}: unknown gain; allowed: {', '.join(_GAIN_NAMES)}"
-            )
-    for name, (low, _) in spec.gains.items():
-        if low < 0:
-            problems.append(f"optimize.gains.{name}: lower bound {low!r} must be >= 0")
-    if spec.duration.min > spec.duration.max:
-        problems.append(
-            f"optimize.duration: min {spec.duration.min!r} exceeds max {spec.duration.max!r}"
-        )
-    if spec.guess not in ("sine", "smooth"):
-        path = Path(spec.guess)
-        if not path.is_absolute() and base is not None:
-            path = base / path
-        if not path.is_file():
-            problems.append(
-                f"optimize.guess: {spec.guess!r} is neither sine, smooth nor a readable "
-                "profile file"
-            )
-    constraints = spec.constraints
-    if constraints.min_strain is not None and constraints.min_tension is not None:
-        problems.append("optimize.constraints: give min_strain or min_tension, not both")
 
 
 def _system(spec: ProblemSpec, problems: list):
@@ -809,24 +467,11 @@ def _table_law(spec: TableSpec, where: str, unit: float, base: Path | None, prob
 
 
 def _inputs(spec: ProblemSpec, system: SystemParameters, laws: tuple) -> Inputs:
-    gains = spec.control.offset
-    radii = np.linalg.norm(system.attachment_array[:, 0, :], axis=1)
-    if any(getattr(gains, k) for k in ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")):
-        offsets = OffsetControl(
-            mu_alpha=gains.mu_alpha,
-            nu_alpha=gains.nu_alpha,
-            mu_phi=gains.mu_phi,
-            nu_phi=gains.nu_phi,
-            radius=tuple(radii),
-            saturation=gains.saturation,
-        )
-    else:
-        offsets = FixedOffsets(attachments=system.attachment_array)
-    tension = spec.control.tension
-    if tension.mu_l or tension.nu_l:
-        tension_law = TensionControl(
-            mu_l=tension.mu_l, nu_l=tension.nu_l, offset_lengths=tuple(system.offset_lengths)
-        )
-    else:
-        tension_law = NoTension()
-    return Inputs(lengths=laws, offsets=offsets, tension=tension_law)
+    gains = {**spec.control.offset.model_dump(), **spec.control.tension.model_dump()}
+    return feedback_inputs(
+        laws,
+        gains,
+        system,
+        saturation=spec.control.offset.saturation,
+        keep_zero_gains=False,
+    )

@@ -37,6 +37,7 @@ import numpy as np
 from tssopt import analytic
 from tssopt.equilibrium import EquilibriumError
 from tssopt.metrics import spin_margin
+from tssopt.params import TWO_PI
 from tssopt.problem import Problem, load_problem
 from tssopt.simulate import simulate
 from tssopt.trajectory import Trajectory
@@ -50,7 +51,6 @@ __all__ = [
     "reproduce_paper",
 ]
 
-TWO_PI = 2.0 * math.pi
 ATTITUDE_BOUND_DEG = 1.0
 CRITICAL_HORIZON_ORBITS = 1.0
 CRITICAL_TOLERANCE = 0.02
@@ -381,7 +381,7 @@ def _figure3(report: Reproduction, directory: Path, log: Callable) -> None:
     report.trajectories["fig3-uncontrolled"] = _run(_problem(directory, "fig3-uncontrolled"))
     columns = trajectory.columns()
     theta = trajectory.theta
-    end = 2 * math.pi * 0.25
+    end = TWO_PI * 0.25
     at_end = int(np.argmin(np.abs(theta - end)))
     after = theta >= end
     rate = columns["dbeta_1"]
@@ -515,7 +515,7 @@ def _deployment_margin(directory: Path, rate: float) -> tuple[float, float]:
         directory, "fig3", [f"initial.spin_rate={rate!r}", "simulate.samples_per_orbit=1000"]
     )
     trajectory = _run(problem)
-    after = trajectory.theta >= 2 * math.pi * 0.25
+    after = trajectory.theta >= TWO_PI * 0.25
     beta = trajectory.state("beta_1")[after]
     rate_after = trajectory.state("dbeta_1")[after]
     return float(rate_after.min()), float(spin_margin(beta, rate_after).min())
@@ -610,7 +610,7 @@ def _figure4(report: Reproduction, directory: Path, log: Callable) -> None:
     trajectory = _run(_problem(directory, "fig4"))
     report.trajectories["fig4"] = trajectory
     columns = trajectory.columns()
-    end = int(np.argmin(np.abs(trajectory.theta - 2 * math.pi * 0.1)))
+    end = int(np.argmin(np.abs(trajectory.theta - TWO_PI * 0.1)))
     rigid = analytic.spin_rate_after_three_body(2.0, 1000.0, 500.0)
     report.add(
         "spin rate after retrieval fig4",
@@ -707,7 +707,7 @@ def _stability(report: Reproduction, directory: Path, log: Callable) -> None:
         problem = _problem(directory, "fig3", [f"initial.spin_rate={rate!r}"])
         trajectory = _run(problem)
         report.trajectories[f"fig3-spin{rate:g}"] = trajectory
-        after = trajectory.theta >= 2 * math.pi * 0.25
+        after = trajectory.theta >= TWO_PI * 0.25
         beta = trajectory.state("beta_1")[after]
         rate_after = trajectory.state("dbeta_1")[after]
         margin = float(spin_margin(beta, rate_after).min())

@@ -36,17 +36,16 @@ import re
 import sys
 import tempfile
 import time
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from tssopt.compiled import jit_options, jit_workspace
-from tssopt.laws import Inputs
+from tssopt.compiled import BoundedCache, build_integrator, error_line, jit_options
+from tssopt.inputs import Inputs
 from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
-from tssopt.params import SystemParameters
+from tssopt.params import TWO_PI, SystemParameters
 from tssopt.trajectory import Trajectory
 
 __all__ = [
@@ -58,7 +57,6 @@ __all__ = [
     "simulate",
 ]
 
-TWO_PI = 2.0 * math.pi
 
 METHODS = ("idas-dae", "idas-ode", "cvodes")
 """Integration methods: the DAE form in IDAS (default), or the explicit ODE form in IDAS
@@ -156,8 +154,6 @@ class IntegratorOptions:
                 suppress_algebraic=True,
                 abstolv=[self.atol] * n_states + [self.algebraic_atol] * n_algebraic,
             )
-        if self.jit:
-            options.update(jit_options(("-O2",)))
         return options
 
 
@@ -209,43 +205,31 @@ def _dae(model: TetherArrayModel, inputs: Inputs, method: str) -> dict:
     return {"t": s_mx, "x": x_mx, "p": p_mx, "ode": ca.vertcat(x_mx[nq:], ddq)}
 
 
-_INTEGRATORS: dict = {}
-_MAX_CACHED = 64
+_INTEGRATORS = BoundedCache(64)
 
 
 def _integrator(model, inputs, grid: tuple, options: IntegratorOptions, initial_rates=None):
     """The integrator for a segment grid; cached unless it is bound to ``initial_rates``."""
-    key = (model.n_bodies, inputs.structure(), grid, options)
-    integrator = _INTEGRATORS.get(key) if initial_rates is None else None
-    if integrator is None:
+
+    def build():
         plugin = "cvodes" if options.method == "cvodes" else "idas"
         layout = model.layout
         n_algebraic = layout.n_coordinates if options.method == "idas-dae" else 0
-        dae = _dae(model, inputs, options.method)
-        plugin_options = options.plugin_options(layout.n_states, n_algebraic, initial_rates)
-        try:
-            # CasADi writes some generated C next to the working directory: build there.
-            with jit_workspace(options.jit):
-                integrator = ca.integrator(
-                    "tether_array", plugin, dae, 0.0, list(grid), plugin_options
-                )
-        except RuntimeError as error:
-            if not options.jit:
-                raise
-            warnings.warn(
-                f"jit compilation failed ({str(error).strip().splitlines()[-1]}); "
-                "running the interpreted functions",
-                RuntimeWarning,
-                stacklevel=4,
-            )
-            for key in ("jit", "compiler", "jit_options"):
-                plugin_options.pop(key)
-            integrator = ca.integrator("tether_array", plugin, dae, 0.0, list(grid), plugin_options)
-        if initial_rates is None:
-            if len(_INTEGRATORS) >= _MAX_CACHED:
-                _INTEGRATORS.pop(next(iter(_INTEGRATORS)))
-            _INTEGRATORS[key] = integrator
-    return integrator
+        return build_integrator(
+            "tether_array",
+            plugin,
+            _dae(model, inputs, options.method),
+            0.0,
+            list(grid),
+            options.plugin_options(layout.n_states, n_algebraic, initial_rates),
+            jit=jit_options(("-O2",)) if options.jit else None,
+            failure="jit compilation failed ({}); running the interpreted functions",
+            stacklevel=6,
+        )
+
+    if initial_rates is not None:
+        return build()
+    return _INTEGRATORS.get((model.n_bodies, inputs.structure(), grid, options), build)
 
 
 def _segments(n_samples: int, segments: int) -> list[tuple[int, int]]:
@@ -292,8 +276,7 @@ def _failure(error: Exception, messages: str, theta_start: float) -> IntegratorF
     if flag in _FAILURE_CAUSES:
         cause = _FAILURE_CAUSES[flag]
     else:
-        lines = text.strip().splitlines()
-        cause = lines[-1] if lines else "unknown integrator error"
+        cause = error_line(error) if text.strip() else "unknown integrator error"
     where = re.findall(r"t = ([-+0-9.eE]+)", messages)
     # SUNDIALS reports the segment's own time s; θ = θ_start + s.
     theta = theta_start + float(where[-1]) if where else None

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from tssopt.model import Layout
-from tssopt.params import SystemParameters
+from tssopt.params import TWO_PI, SystemParameters
 
 __all__ = ["Trajectory"]
 
@@ -62,7 +61,7 @@ class Trajectory:
     @property
     def orbits(self) -> np.ndarray:
         """θ in orbits (θ / 2π)."""
-        return self.theta / (2.0 * math.pi)
+        return self.theta / TWO_PI
 
     @property
     def final_state(self) -> np.ndarray:

@@ -1,0 +1,204 @@
+"""The model input u(θ, x): one length law per tether, an offset law, a tension law.
+
+:class:`Inputs` is the one builder of u, used by the simulator (with any laws) and by
+the collocation (with :class:`~tssopt.laws.PointLength` laws whose values are the NLP's
+profile variables, and symbolic gains: :func:`feedback_parameters`), so the two see
+the same expression. :func:`feedback_inputs` is the one place that turns gains of
+eq. (17) and a system into control laws.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from tssopt.compiled import BoundedCache
+from tssopt.control import (
+    GAINS,
+    OFFSET_GAINS,
+    TENSION_GAINS,
+    FixedOffsets,
+    NoTension,
+    OffsetControl,
+    OffsetLaw,
+    TensionControl,
+    TensionLaw,
+)
+from tssopt.model import Layout
+from tssopt.params import SystemParameters
+
+__all__ = ["Inputs", "control_gains", "feedback_inputs", "feedback_parameters", "offset_radii"]
+
+
+def _split(values: ca.SX, sizes: list[int]) -> list:
+    parts, start = [], 0
+    for size in sizes:
+        parts.append(values[start : start + size])
+        start += size
+    return parts
+
+
+@dataclass(frozen=True, kw_only=True)
+class Inputs:
+    """The model input u(θ, x): one length law per tether, an offset law, a tension law.
+
+    Parameters
+    ----------
+    lengths : tuple of LengthLaw
+        One per tether.
+    offsets : OffsetLaw
+        Attachment points (fixed, or moved by feedback).
+    tension : TensionLaw
+        Generalised force on l_j (default: none).
+    """
+
+    lengths: tuple
+    offsets: OffsetLaw
+    tension: TensionLaw = field(default_factory=NoTension)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "lengths", tuple(self.lengths))
+        if not self.lengths:
+            raise ValueError("lengths: need one length law per tether")
+
+    @property
+    def n_tethers(self) -> int:
+        return len(self.lengths)
+
+    def _components(self) -> list:
+        return [*self.lengths, self.offsets, self.tension]
+
+    def structure(self) -> Hashable:
+        """A hashable key: equal keys give the same expression for any parameter values."""
+        return tuple((type(c).__name__, c.structure()) for c in self._components())
+
+    def parameter_values(self) -> np.ndarray:
+        """All law parameters, concatenated in component order."""
+        return np.concatenate([c.parameter_values() for c in self._components()])
+
+    def _sizes(self) -> list[int]:
+        return [len(c.parameter_values()) for c in self._components()]
+
+    def expression(self, layout: Layout, theta, x, params):
+        """The input vector u as a CasADi expression of θ, x and the law parameters."""
+        if layout.n_tethers != self.n_tethers:
+            raise ValueError(
+                f"inputs have {self.n_tethers} length laws for a model with "
+                f"{layout.n_tethers} tethers"
+            )
+        parts = _split(params, self._sizes())
+        lengths = [
+            law.expression(theta, part) for law, part in zip(self.lengths, parts, strict=False)
+        ]
+        offsets = self.offsets.expression(layout, theta, x, parts[-2])
+        forces = self.tension.expression(layout, theta, x, lengths, parts[-1])
+        entries = []
+        for j in range(layout.n_tethers):
+            l0, dl0 = lengths[j]
+            near, far = offsets[j]
+            entries += [l0, dl0, near, far, forces[j]]
+        return ca.vertcat(*entries)
+
+    def evaluate(self, theta: float, x: np.ndarray) -> np.ndarray:
+        """Numeric u at one θ and state."""
+        function = self.function(Layout(_n_bodies_of(len(x))))
+        return np.asarray(function(theta, x, self.parameter_values())).ravel()
+
+    def commanded_lengths(self, theta: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(l0, l0')`` of every tether at θ (length laws depend on θ only)."""
+        layout = Layout(self.n_tethers + 1)
+        u = self.evaluate(theta, np.zeros(layout.n_states))
+        lengths = [u[layout.input_index(j, "l0")] for j in range(self.n_tethers)]
+        rates = [u[layout.input_index(j, "dl0")] for j in range(self.n_tethers)]
+        return np.array(lengths), np.array(rates)
+
+    def function(self, layout: Layout) -> ca.Function:
+        """``u(θ, x, law parameters)`` as a CasADi Function (cached per structure)."""
+
+        def build() -> ca.Function:
+            theta = ca.SX.sym("theta")
+            x = ca.SX.sym("x", layout.n_states)
+            params = ca.SX.sym("law", len(self.parameter_values()))
+            u = self.expression(layout, theta, x, params)
+            return ca.Function("inputs", [theta, x, params], [u], ["theta", "x", "law"], ["u"])
+
+        return _INPUT_FUNCTIONS.get((layout.n_bodies, self.structure()), build)
+
+
+def _n_bodies_of(n_states: int) -> int:
+    """n from the state length 2 (3n + 3(n - 1)) = 12 n - 6."""
+    return (n_states + 6) // 12
+
+
+_INPUT_FUNCTIONS = BoundedCache(64)
+
+
+def offset_radii(system: SystemParameters) -> np.ndarray:
+    """r̂ of every tether: the attachment points' distance from their mass centres."""
+    return np.linalg.norm(system.attachment_array[:, 0, :], axis=1)
+
+
+def feedback_inputs(
+    lengths: tuple,
+    gains: Mapping[str, float],
+    system: SystemParameters,
+    *,
+    saturation: float = 0.9,
+    keep_zero_gains: bool = True,
+) -> Inputs:
+    """The length laws with the offset and tension control of eq. (17) and ``gains``.
+
+    With ``keep_zero_gains=False`` a controller whose gains are all zero becomes the fixed
+    attachments (or no tension force) it then is, as a problem file states it; the design
+    code keeps the controllers so that one structure serves every value of its gains.
+    """
+    gains = {name: float(gains.get(name, 0.0)) for name in GAINS}
+    if keep_zero_gains or any(gains[name] for name in OFFSET_GAINS):
+        offsets = OffsetControl(
+            **{name: gains[name] for name in OFFSET_GAINS},
+            radius=tuple(offset_radii(system)),
+            saturation=saturation,
+        )
+    else:
+        offsets = FixedOffsets(attachments=system.attachment_array)
+    if keep_zero_gains or any(gains[name] for name in TENSION_GAINS):
+        tension = TensionControl(
+            **{name: gains[name] for name in TENSION_GAINS},
+            offset_lengths=tuple(system.offset_lengths),
+        )
+    else:
+        tension = NoTension()
+    return Inputs(lengths=lengths, offsets=offsets, tension=tension)
+
+
+def feedback_parameters(inputs: Inputs, lengths: list, gains) -> ca.SX:
+    """The law parameters of feedback ``inputs`` with lengths and gains as expressions.
+
+    ``lengths`` holds each length law's parameters (for :class:`~tssopt.laws.PointLength`
+    its (l0, l0')), ``gains`` the six gains in :data:`~tssopt.control.GAINS` order; the
+    geometry (r̂, 2|b̂|) stays the inputs' numbers. The order is
+    :meth:`Inputs.parameter_values`'.
+    """
+    if not isinstance(inputs.offsets, OffsetControl) or not isinstance(
+        inputs.tension, TensionControl
+    ):
+        raise TypeError("feedback_parameters needs OffsetControl and TensionControl inputs")
+    n_offset = len(OFFSET_GAINS)
+    return ca.vertcat(
+        *lengths,
+        gains[:n_offset],
+        ca.DM(inputs.offsets.radius),
+        gains[n_offset : len(GAINS)],
+        ca.DM(inputs.tension.offset_lengths),
+    )
+
+
+def control_gains(inputs: Inputs) -> dict[str, float]:
+    """The six gains of eq. (17) in ``inputs`` (0 for a controller it does not use)."""
+    gains = dict.fromkeys(GAINS, 0.0)
+    gains.update(getattr(inputs.offsets, "gains", {}))
+    gains.update(getattr(inputs.tension, "gains", {}))
+    return gains

@@ -1,0 +1,310 @@
+"""``tssopt solve``'s driver: optimise a deployment/retrieval, verify it, compare.
+
+:func:`optimize` takes a :class:`~tssopt.problem.Problem` whose tethers follow the
+paper's sine law (the manoeuvre and the baseline) and its
+:class:`~tssopt.optimal.settings.OcpSettings`, and
+
+1. simulates the baseline (the sine law with the problem's gains) with IDAS;
+2. builds the initial guess from an IDAS run (the sine law by default, or a smooth
+   step, or a profile file) on a mesh graded by the baseline's spin rate;
+3. solves the collocation NLP with IPOPT, estimates each interval's local error
+   (:func:`~tssopt.optimal.refinement.interval_errors`), refines the mesh where it is
+   above the tolerance and re-solves from the previous solution, up to a limit;
+4. replays the optimal profile (exactly: piecewise cubic) and gains through IDAS with
+   the full model and the same feedback (:mod:`tssopt.optimal.verification`);
+5. evaluates the objective's terms for the optimum and for the baseline on the same
+   window (:mod:`tssopt.optimal.terms`), and the usual metrics of both.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tssopt.compiled import error_line
+from tssopt.optimal.grid import Mesh, initial_mesh
+from tssopt.optimal.guess import initial_guess, warm_guess
+from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
+from tssopt.optimal.nlp import CollocationResult, solve_collocation
+from tssopt.optimal.refinement import interval_errors, refine_mesh
+from tssopt.optimal.settings import OcpSettings, OptimizationError
+from tssopt.optimal.terms import (
+    minimum_jerk_effort,
+    profile_effort,
+    sine_law_effort,
+    trajectory_terms,
+    weighted_total,
+)
+from tssopt.optimal.verification import verify
+from tssopt.params import TWO_PI
+from tssopt.simulate import sampled_trajectory, simulate
+from tssopt.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from tssopt.problem import Problem
+
+__all__ = ["OptimizationReport", "optimize"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class OptimizationReport:
+    """Everything ``tssopt solve`` writes."""
+
+    status: str
+    message: str
+    settings: OcpSettings
+    manoeuvre: Manoeuvre
+    result: CollocationResult
+    rounds: list = field(default_factory=list)
+    collocation: Trajectory | None = None
+    optimal: Trajectory | None = None
+    baseline: Trajectory | None = None
+    terms: dict = field(default_factory=dict)
+    weighted: dict = field(default_factory=dict)
+    reference: dict = field(default_factory=dict)
+    verification: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+    timing: dict = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status in ("optimal", "acceptable")
+
+
+def optimize(
+    problem: Problem,
+    settings: OcpSettings | None = None,
+    *,
+    guess: str | None = None,
+    verbose: bool = False,
+    log: Callable[[str], None] = lambda message: None,
+) -> OptimizationReport:
+    """Optimise the problem's manoeuvre; see the module docstring for the steps.
+
+    ``settings`` default to the problem's own (its ``optimize:`` section), ``guess`` to
+    theirs.
+    """
+    started = time.perf_counter()
+    settings = settings if settings is not None else problem.optimize
+    if settings is None:
+        raise OptimizationError("optimize: the problem file has no optimize section")
+    guess = guess if guess is not None else settings.guess
+    manoeuvre = manoeuvre_of(problem, settings)
+    grid = _comparison_grid(problem, manoeuvre)
+    samples = np.union1d(grid, [manoeuvre.theta_start + manoeuvre.horizon])
+    log(f"baseline: sine law with the problem's gains, {samples.size} samples")
+    baseline = simulate(
+        problem.system,
+        manoeuvre.baseline_state,
+        samples,
+        inputs=problem.inputs,
+        options=problem.options,
+    )
+    baseline_terms = trajectory_terms(
+        baseline,
+        manoeuvre,
+        settings,
+        manoeuvre.gains,
+        manoeuvre.horizon,
+        sine_law_effort(manoeuvre),
+    )
+    reference = dict(baseline_terms, effort=minimum_jerk_effort(manoeuvre))
+    mesh = initial_mesh(manoeuvre, settings, _spin_rates(baseline, manoeuvre))
+    source = guess if guess in ("sine", "smooth") else "file's"
+    log(f"initial guess: IDAS run of the {source} profile on {mesh.intervals} intervals")
+    first, _ = initial_guess(guess, manoeuvre, settings, mesh, reference)
+    warnings = []
+    screen = spin_screen(manoeuvre, settings)
+    if screen is not None:
+        warnings.append(screen)
+        log(f"warning: {screen}")
+    result, rounds = _solve_rounds(
+        manoeuvre, settings, mesh, first, reference, warnings, verbose, log
+    )
+    log("verification: re-simulating the optimum with IDAS")
+    verified = time.perf_counter()
+    collocation, optimal, verification = _replay(problem, manoeuvre, settings, result, grid)
+    verified = time.perf_counter() - verified
+    window = result.duration if settings.free_duration else manoeuvre.horizon
+    terms = {
+        "optimal_collocation": dict(result.objective_terms),
+        "optimal": trajectory_terms(
+            optimal, manoeuvre, settings, result.gains, window, profile_effort(result)
+        ),
+        "baseline": baseline_terms,
+    }
+    weighted = {name: weighted_total(values, settings, reference) for name, values in terms.items()}
+    status, message = _status(result, verification, weighted)
+    return OptimizationReport(
+        status=status,
+        message=message,
+        settings=settings,
+        manoeuvre=manoeuvre,
+        result=result,
+        rounds=rounds,
+        collocation=collocation,
+        optimal=optimal,
+        baseline=baseline,
+        terms=terms,
+        weighted=weighted,
+        reference=reference,
+        verification=verification,
+        warnings=warnings,
+        timing={
+            "total_s": time.perf_counter() - started,
+            "ipopt_s": sum(r["solve_time_s"] for r in rounds),
+            "function_evaluations_s": sum(r["function_time_s"] for r in rounds),
+            "build_s": sum(r["build_time_s"] for r in rounds),
+            "interval_errors_s": sum(r["interval_error_time_s"] for r in rounds),
+            "verification_s": verified,
+        },
+    )
+
+
+def _comparison_grid(problem: Problem, manoeuvre: Manoeuvre) -> np.ndarray:
+    """Even θ over the problem's run (at least the window), at least 200 per orbit."""
+    horizon_end = max(problem.theta()[-1], manoeuvre.theta_start + manoeuvre.horizon)
+    samples = max(problem.samples_per_orbit, 200)
+    count = max(2, round((horizon_end - problem.theta_start) / TWO_PI * samples) + 1)
+    return np.linspace(problem.theta_start, horizon_end, count)
+
+
+def _spin_rates(baseline: Trajectory, manoeuvre: Manoeuvre) -> tuple[np.ndarray, np.ndarray]:
+    """(place in the window, largest |β'|) of the baseline's samples: the mesh's grading."""
+    in_window = baseline.theta <= manoeuvre.theta_start + manoeuvre.horizon + 1e-9
+    fraction = (baseline.theta[in_window] - manoeuvre.theta_start) / manoeuvre.horizon
+    layout = baseline.layout
+    columns = [layout.rate(layout.beta(j)) for j in range(manoeuvre.n_tethers)]
+    return fraction, np.abs(baseline.states[in_window][:, columns]).max(axis=1)
+
+
+def _solve_rounds(
+    manoeuvre, settings, mesh: Mesh, current: dict, reference, warnings, verbose, log
+) -> tuple[CollocationResult, list[dict]]:
+    """Solve, check every interval's error, refine and re-solve, up to the limits."""
+    rounds = []
+    for round_number in range(settings.refine_rounds + 1):
+        log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
+        result, _, solver_warnings = solve_collocation(
+            manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
+        )
+        warnings += [w for w in solver_warnings if w not in warnings]
+        checked = time.perf_counter()
+        try:
+            errors = interval_errors(result, manoeuvre, settings)
+        except RuntimeError as error:  # CVODES gave up on an interval: keep this round
+            errors = np.full(mesh.intervals, np.nan)
+            _warn(
+                warnings,
+                log,
+                f"mesh refinement stopped: the interval-error check failed ({error_line(error)})",
+            )
+        rounds.append(_round_record(result, errors, time.perf_counter() - checked))
+        log(
+            f"  IPOPT {result.status} after {result.iterations} iterations "
+            f"({result.solve_time:.1f} s); largest interval error {errors.max():.2e}"
+        )
+        if not result.success or not np.all(np.isfinite(errors)):
+            break
+        if errors.max() <= settings.refine_tolerance:
+            break
+        last_round = round_number == settings.refine_rounds
+        if last_round or mesh.intervals >= settings.max_intervals:
+            warnings.append(
+                f"mesh refinement stopped at the {'round' if last_round else 'interval'} "
+                f"limit with a largest interval error of {errors.max():.2e} "
+                f"(tolerance {settings.refine_tolerance:.1e})"
+            )
+            break
+        mesh = refine_mesh(
+            mesh, errors, settings.refine_tolerance, settings.degree, settings.max_intervals
+        )
+        try:
+            current = warm_guess(result, manoeuvre, settings, mesh, reference)
+        except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
+            _warn(
+                warnings,
+                log,
+                f"mesh refinement stopped: replaying the optimum failed ({error_line(error)})",
+            )
+            break
+    return result, rounds
+
+
+def _warn(warnings: list, log: Callable[[str], None], message: str) -> None:
+    warnings.append(message)
+    log(f"warning: {message}")
+
+
+def _round_record(result: CollocationResult, errors: np.ndarray, check_time: float) -> dict:
+    return {
+        "intervals": result.mesh.intervals,
+        "status": result.status,
+        "iterations": result.iterations,
+        "solve_time_s": result.solve_time,
+        # IPOPT's own split: NLP function and derivative evaluations; the rest of
+        # solve_time_s is IPOPT itself, mostly the KKT factorisations.
+        "function_time_s": sum(
+            float(result.stats.get(f"t_wall_{name}", 0.0))
+            for name in ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
+        ),
+        "build_time_s": result.build_time,
+        "interval_error_time_s": check_time,
+        "max_interval_error": float(errors.max()),
+        "objective": result.objective,
+    }
+
+
+def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Trajectory, dict]:
+    """(the collocation solution as a trajectory, its IDAS replay, their verification)."""
+    optimal_inputs = manoeuvre.inputs(result.profile_laws(), result.gains)
+    unique, first = np.unique(result.theta, return_index=True)
+    collocation = sampled_trajectory(
+        problem.system,
+        unique,
+        result.states[first],
+        optimal_inputs,
+        status="success" if result.success else "failed",
+        message=result.status,
+    )
+    window = result.duration if settings.free_duration else manoeuvre.horizon
+    replay_end = max(grid[-1], manoeuvre.theta_start + window)
+    replay_theta = np.union1d(np.linspace(problem.theta_start, replay_end, grid.size), unique)
+    optimal = simulate(
+        problem.system,
+        manoeuvre.initial_state,
+        replay_theta,
+        inputs=optimal_inputs,
+        options=problem.options,
+    )
+    return collocation, optimal, verify(result, collocation, optimal, manoeuvre, settings)
+
+
+def _status(result: CollocationResult, verification: dict, weighted: dict) -> tuple[str, str]:
+    """The solve's status and its one-line message."""
+    if not result.success:
+        status = "infeasible" if "Infeasible" in result.status else "failed"
+        return status, _failure_message(result)
+    if not verification["constraints_hold"]:
+        failing = [k for k, c in verification["constraints"].items() if not c["holds"]]
+        return "acceptable", (
+            f"IPOPT {result.status}, but the re-simulation violates {', '.join(failing)} between "
+            "collocation points"
+        )
+    return "optimal", (
+        f"IPOPT {result.status}; objective {weighted['optimal']:.4g} against the sine law's "
+        f"{weighted['baseline']:.4g} (re-simulated)"
+    )
+
+
+def _failure_message(result: CollocationResult) -> str:
+    if not result.constraint_margins:
+        return f"IPOPT: {result.status}"
+    name = min(result.constraint_margins, key=result.constraint_margins.get)
+    if result.constraint_margins[name] < 0:
+        return f"IPOPT: {result.status}; {result.worst[name]['message']}"
+    return f"IPOPT: {result.status} (no path constraint violated at its last iterate)"

@@ -1,0 +1,175 @@
+"""The collocation grid: mesh intervals, their collocation points, weights and matrices.
+
+A :class:`Mesh` is the breakpoints of the window; a :class:`CollocationGrid` adds the
+collocation points of every interval (like dymos' ``GridData``): where each NLP point
+lies, the differentiation, continuity and quadrature coefficients, and which interval a
+place in the window falls in. The transcription, the guess, the refinement and the
+result all read their points from it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import casadi as ca
+import numpy as np
+
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.settings import OcpSettings
+
+__all__ = ["CollocationGrid", "Mesh", "initial_mesh"]
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Interval breakpoints in the normalised window s ∈ [0, 1]; ``end`` is the manoeuvre's end."""
+
+    breakpoints: np.ndarray
+    end: int
+
+    @property
+    def intervals(self) -> int:
+        return self.breakpoints.size - 1
+
+    @property
+    def widths(self) -> np.ndarray:
+        return np.diff(self.breakpoints)
+
+
+@dataclass(frozen=True)
+class CollocationGrid:
+    """The NLP points of ``mesh`` with collocation of ``degree`` at ``points``.
+
+    Every interval k holds ``degree + 1`` points (its start, then its collocation points)
+    and the window's end closes the list: ``N (d + 1) + 1`` points in all, in order.
+
+    Attributes
+    ----------
+    tau : numpy.ndarray, shape (d + 1,)
+        0 and the collocation points in [0, 1] of one interval.
+    differentiation, continuity, quadrature : numpy.ndarray
+        CasADi's collocation coefficients: the derivative at collocation point r is
+        ``Σ_m differentiation[m, r - 1] x_m / h``; the interval's end is
+        ``Σ_m continuity[m] x_m``; its integral ``h Σ_r quadrature[r - 1] f_r``.
+    """
+
+    mesh: Mesh
+    degree: int = 3
+    points: str = "radau"
+
+    @classmethod
+    def of(cls, mesh: Mesh, settings: OcpSettings) -> CollocationGrid:
+        return cls(mesh=mesh, degree=settings.degree, points=settings.points)
+
+    @cached_property
+    def _tau(self) -> list:
+        return ca.collocation_points(self.degree, self.points)
+
+    @cached_property
+    def tau(self) -> np.ndarray:
+        return np.concatenate(([0.0], np.asarray(self._tau, dtype=float)))
+
+    @cached_property
+    def _coefficients(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        collocation, continuity, quadrature = ca.collocation_coeff(self._tau)
+        return (
+            np.asarray(collocation),
+            np.asarray(continuity).ravel(),
+            np.asarray(quadrature).ravel(),
+        )
+
+    @property
+    def differentiation(self) -> np.ndarray:
+        return self._coefficients[0]
+
+    @property
+    def continuity(self) -> np.ndarray:
+        return self._coefficients[1]
+
+    @property
+    def quadrature(self) -> np.ndarray:
+        return self._coefficients[2]
+
+    @property
+    def intervals(self) -> int:
+        return self.mesh.intervals
+
+    @property
+    def n_points(self) -> int:
+        """All NLP points: interval starts, collocation points and the window's end."""
+        return self.intervals * (self.degree + 1) + 1
+
+    @cached_property
+    def places(self) -> np.ndarray:
+        """Every point's place s in the normalised window [0, 1]."""
+        mesh, tau = self.mesh, self.tau
+        widths = mesh.widths
+        return np.array(
+            [
+                mesh.breakpoints[k] + tau[r] * widths[k]
+                for k in range(mesh.intervals)
+                for r in range(tau.size)
+            ]
+            + [1.0]
+        )
+
+    def theta(self, theta_start: float, window: float) -> np.ndarray:
+        """θ of every point for a window [θ_start, θ_start + window]."""
+        return theta_start + self.places * window
+
+    @cached_property
+    def collocation_index(self) -> np.ndarray:
+        """Indices of the collocation points among all points (interval by interval)."""
+        d = self.degree
+        return np.array([k * (d + 1) + r for k in range(self.intervals) for r in range(1, d + 1)])
+
+    @property
+    def start_index(self) -> np.ndarray:
+        """Index of each interval's first point."""
+        return np.arange(self.intervals) * (self.degree + 1)
+
+    @property
+    def interval_of(self) -> np.ndarray:
+        """The interval of each collocation point."""
+        return np.repeat(np.arange(self.intervals), self.degree)
+
+    @property
+    def local_of(self) -> np.ndarray:
+        """The place r in 1..d of each collocation point in its interval."""
+        return np.tile(np.arange(1, self.degree + 1), self.intervals)
+
+    @property
+    def quadrature_weights(self) -> np.ndarray:
+        """Weight of each collocation point in ∫ f ds over the window."""
+        return self.mesh.widths[self.interval_of] * self.quadrature[self.local_of - 1]
+
+    def locate(self, places: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(interval k, fraction in [0, 1] of it) of places s in the window."""
+        breakpoints = self.mesh.breakpoints
+        k = np.clip(np.searchsorted(breakpoints, places, side="right") - 1, 0, self.intervals - 1)
+        fraction = np.clip((places - breakpoints[k]) / (breakpoints[k + 1] - breakpoints[k]), 0, 1)
+        return k, fraction
+
+
+def initial_mesh(manoeuvre: Manoeuvre, settings: OcpSettings, guess_rate=None) -> Mesh:
+    """Breakpoints over the window; with ``grading="spin"``, denser where β' is high."""
+    end_fraction = manoeuvre.duration / manoeuvre.horizon
+    total = settings.intervals
+    hold = 0 if end_fraction >= 1 - 1e-12 else max(2, round(total * (1 - end_fraction) / 2))
+    active = total - hold
+    if settings.grading == "spin" and guess_rate is not None:
+        theta_fraction, rate = guess_rate
+        density = 1.0 + np.abs(rate) / max(np.median(np.abs(rate)), 1e-12)
+        weight = np.concatenate(
+            ([0.0], np.cumsum(0.5 * (density[1:] + density[:-1]) * np.diff(theta_fraction)))
+        )
+        inside = theta_fraction <= end_fraction + 1e-12
+        target = np.linspace(0.0, weight[inside][-1], active + 1)
+        manoeuvre_points = np.interp(target, weight[inside], theta_fraction[inside])
+        manoeuvre_points[-1] = end_fraction
+    else:
+        manoeuvre_points = np.linspace(0.0, end_fraction, active + 1)
+    hold_points = np.linspace(end_fraction, 1.0, hold + 1)[1:] if hold else np.zeros(0)
+    breakpoints = np.concatenate((manoeuvre_points, hold_points))
+    return Mesh(breakpoints=breakpoints, end=active)

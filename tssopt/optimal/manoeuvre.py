@@ -1,0 +1,210 @@
+"""The manoeuvre to optimise, read from a problem, and what physics says of it first.
+
+A :class:`Manoeuvre` is the deployment or retrieval of a problem's sine laws: lengths,
+window, gains, initial state. :func:`spin_screen` warns before solving when angular
+momentum alone rules the spin constraint out (eqs. 9 and 10 for any n).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tssopt.inputs import Inputs, control_gains, feedback_inputs, offset_radii
+from tssopt.laws import SineLaw
+from tssopt.metrics import spin_threshold
+from tssopt.model import Layout, TetherArrayModel, build_model
+from tssopt.optimal.settings import OcpSettings, OptimizationError
+from tssopt.params import TWO_PI, SystemParameters
+
+if TYPE_CHECKING:
+    from tssopt.problem import Problem
+
+__all__ = ["Manoeuvre", "manoeuvre_of", "predicted_final_spin_rate", "spin_screen"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Manoeuvre:
+    """The deployment or retrieval to optimise: lengths, window, gains, initial state.
+
+    Attributes
+    ----------
+    system : SystemParameters
+    start_lengths, final_lengths : numpy.ndarray
+        l_s and l_f of every tether.
+    theta_start : float
+        Start of the window [rad]; the profile is free from there.
+    duration : float
+        Length of the manoeuvre [rad] (the sine law's 2πτ, or a guess if free).
+    horizon : float
+        Length of the window [rad], >= duration; after the manoeuvre the lengths hold.
+    spin_rate : float
+        β0' of the initial steady spin.
+    initial_state : numpy.ndarray
+        x0 with l_j' = the profile's initial rate.
+    baseline_state : numpy.ndarray
+        The problem's own x0 (l_j' as its ``separation_rate`` says): the sine law's start.
+    gains : dict
+        Offset- and tension-control gains (fixed, or the initial guess of free ones).
+    offset_radius : numpy.ndarray
+        r̂ of every tether (offset control).
+    initial_rates : numpy.ndarray
+        l_j0'(θ_start) of the profile, equal to the initial separation rates l_j'.
+    saturation : float
+        Offset-control saturation (fraction of r̂).
+    """
+
+    system: SystemParameters
+    start_lengths: np.ndarray
+    final_lengths: np.ndarray
+    theta_start: float
+    duration: float
+    horizon: float
+    spin_rate: float
+    initial_state: np.ndarray
+    baseline_state: np.ndarray
+    gains: Mapping[str, float]
+    offset_radius: np.ndarray
+    initial_rates: np.ndarray
+    saturation: float = 0.9
+
+    @property
+    def n_tethers(self) -> int:
+        return self.system.n_tethers
+
+    @property
+    def model(self) -> TetherArrayModel:
+        """The symbolic model of this many satellites (built once per process)."""
+        return build_model(self.system.n_bodies)
+
+    @property
+    def layout(self) -> Layout:
+        return self.model.layout
+
+    def inputs(self, lengths: tuple, gains: Mapping[str, float]) -> Inputs:
+        """Model inputs with the given length laws and the feedback of eq. (17)."""
+        return feedback_inputs(lengths, gains, self.system, saturation=self.saturation)
+
+    def sine_laws(self) -> tuple:
+        """The paper's sine law over the manoeuvre, per tether (the baseline and guess)."""
+        return tuple(
+            SineLaw(
+                start_length=float(s),
+                final_length=float(f),
+                duration=self.duration / TWO_PI,
+                start=self.theta_start / TWO_PI,
+            )
+            for s, f in zip(self.start_lengths, self.final_lengths, strict=True)
+        )
+
+
+def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
+    """The manoeuvre to optimise: the problem's sine laws, gains and initial spin."""
+    laws = problem.inputs.lengths
+    if not all(isinstance(law, SineLaw) for law in laws):
+        raise OptimizationError(
+            "tethers: tssopt solve needs a sine law on every tether (it defines the "
+            "manoeuvre's lengths and duration and the baseline it is compared with)"
+        )
+    durations = {law.duration for law in laws}
+    starts = {law.start for law in laws}
+    if len(durations) > 1 or len(starts) > 1:
+        raise OptimizationError(
+            "tethers: the sine laws of all tethers must share orbits and start for tssopt solve"
+        )
+    start = TWO_PI * starts.pop()
+    if not math.isclose(start, problem.theta_start, abs_tol=1e-12):
+        raise OptimizationError(
+            f"tethers[0].start: the manoeuvre must start with the run (simulate.start = "
+            f"{problem.theta_start / TWO_PI:g} orbits)"
+        )
+    duration = TWO_PI * durations.pop()
+    horizon = duration if settings.horizon is None else TWO_PI * settings.horizon
+    if horizon < duration - 1e-12:
+        raise OptimizationError(
+            f"optimize.horizon: {horizon / TWO_PI:g} orbits is shorter than the manoeuvre "
+            f"({duration / TWO_PI:g} orbits)"
+        )
+    if settings.free_duration and horizon > duration + 1e-12:
+        raise OptimizationError(
+            "optimize.horizon: with a free duration the window is the manoeuvre itself; "
+            "leave horizon unset"
+        )
+    if horizon > duration + 1e-12:
+        for key in ("final_rate", "final_acceleration"):
+            if getattr(settings, key) not in (None, 0.0):
+                raise OptimizationError(
+                    f"optimize.boundary.{key}: {getattr(settings, key)!r}, but the length "
+                    f"holds after the manoeuvre ({duration / TWO_PI:g} of "
+                    f"{horizon / TWO_PI:g} orbits), so it must end at rest (0)"
+                )
+    gains = control_gains(problem.inputs)
+    saturation = getattr(problem.inputs.offsets, "saturation", 0.9)
+    system = problem.system
+    layout = build_model(system.n_bodies).layout
+    # The profile starts at the satellites' separation rate: with the problem's
+    # ``separation_rate: law`` (the paper's l'_j0 = l'_je) that is the sine law's own
+    # initial rate, so the optimum and the baseline leave the same initial state.
+    baseline_state = problem.initial_state()
+    x0 = baseline_state.copy()
+    if settings.initial_rate == "law":
+        rates = np.array([x0[layout.rate(layout.length(j))] for j in range(system.n_tethers)])
+    else:
+        rates = np.full(system.n_tethers, float(settings.initial_rate or 0.0))
+    for j in range(system.n_tethers):
+        x0[layout.rate(layout.length(j))] = rates[j]
+    return Manoeuvre(
+        system=system,
+        start_lengths=np.array([law.start_length for law in laws]),
+        final_lengths=np.array([law.final_length for law in laws]),
+        theta_start=start,
+        duration=duration,
+        horizon=horizon,
+        spin_rate=problem.spin_rate,
+        initial_state=x0,
+        baseline_state=baseline_state,
+        gains=gains,
+        offset_radius=offset_radii(system),
+        initial_rates=rates,
+        saturation=saturation,
+    )
+
+
+def predicted_final_spin_rate(manoeuvre: Manoeuvre) -> float:
+    """β' after the manoeuvre of a rigid spinning line that keeps its angular momentum.
+
+    ``(1 + β_f') J_f = (1 + β0') J_s``, J the in-line moment of inertia of the point
+    masses at the centre distances l0_j + (attachment lengths): eq. (10) for two bodies,
+    eq. (9) for three, and the same law for any n. Strain, the satellites' own inertia and
+    the gravity-gradient torque are left out (they change it by a few per cent here).
+    """
+    system = manoeuvre.system
+    masses = np.asarray(system.masses, dtype=float)
+    extra = np.asarray(system.offset_lengths, dtype=float)
+
+    def inertia(lengths):
+        positions = np.concatenate(([0.0], np.cumsum(np.asarray(lengths) + extra)))
+        centre = np.dot(masses, positions) / masses.sum()
+        return float(np.dot(masses, (positions - centre) ** 2))
+
+    start, final = inertia(manoeuvre.start_lengths), inertia(manoeuvre.final_lengths)
+    return (1.0 + manoeuvre.spin_rate) * start / final - 1.0
+
+
+def spin_screen(manoeuvre: Manoeuvre, settings: OcpSettings) -> str | None:
+    """A warning when angular momentum alone rules out the spin constraint at the end."""
+    if settings.spin_margin is None:
+        return None
+    predicted = predicted_final_spin_rate(manoeuvre)
+    required = float(spin_threshold(0.0, settings.spin_margin))
+    if predicted >= required:
+        return None
+    return (
+        f"angular momentum predicts beta' = {predicted:.3g} after the manoeuvre (eq. 9/10, "
+        f"rigid tethers), below the (1 + spin_margin)·√3 = {required:.3g} the spin "
+        "constraint needs once the line passes the local vertical: expect it infeasible"
+    )

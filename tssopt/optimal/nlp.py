@@ -1,0 +1,284 @@
+"""The NLP solve: IPOPT's options, the call, and its result on the mesh.
+
+:func:`solve_collocation` builds the :class:`~tssopt.optimal.transcription.Transcription`
+of one mesh, solves it with IPOPT (exact derivatives, MUMPS or an HSL solver) and
+returns a :class:`CollocationResult`: the states, profile, gains and duration at the
+NLP points, the objective and its terms, and every path constraint's smallest slack.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from tssopt.laws import PiecewiseCubicLaw
+from tssopt.metrics import spin_threshold
+from tssopt.optimal.constraints import spin_slack, taut_slack
+from tssopt.optimal.grid import Mesh
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.physics import point_outputs
+from tssopt.optimal.settings import OBJECTIVE_TERMS, OcpSettings
+from tssopt.optimal.transcription import Transcription
+from tssopt.params import TWO_PI
+
+__all__ = ["CollocationResult", "constraint_report", "ipopt_options", "solve_collocation"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class CollocationResult:
+    """One solve of the NLP on one mesh (IPOPT's last iterate, optimal or not)."""
+
+    status: str
+    success: bool
+    iterations: int
+    solve_time: float
+    build_time: float
+    mesh: Mesh
+    duration: float
+    gains: dict
+    theta: np.ndarray  # all points (interval starts and collocation points), sorted
+    states: np.ndarray  # physical x at ``theta``
+    accelerations: np.ndarray  # at collocation points only, NaN elsewhere
+    profile: np.ndarray  # (points, 3 n_tethers): l0, l0', l0'' per tether
+    jerk: np.ndarray  # (intervals, n_tethers)
+    objective: float
+    objective_terms: dict
+    constraint_margins: dict
+    worst: dict
+    variables: np.ndarray
+    stats: dict
+    mesh_theta: np.ndarray  # θ of the interval starts and of the window's end
+    given_laws: tuple | None  # the problem's own laws when the profile was not free
+    interval_start_index: np.ndarray  # index in ``theta`` of each of mesh_theta
+
+    def profile_laws(self) -> tuple:
+        """The optimal length profile of every tether, exactly, for replay (the given laws
+        when the profile was not free)."""
+        if self.given_laws is not None:
+            return self.given_laws
+        mesh_theta = self.mesh_theta
+        laws = []
+        n_tethers = self.jerk.shape[1]
+        starts = self.interval_start_index
+        for j in range(n_tethers):
+            length = self.profile[starts, 3 * j]
+            rate = self.profile[starts, 3 * j + 1]
+            acceleration = self.profile[starts, 3 * j + 2]
+            laws.append(
+                PiecewiseCubicLaw(
+                    mesh=mesh_theta,
+                    length=length,
+                    rate=rate,
+                    acceleration=acceleration,
+                    jerk=self.jerk[:, j],
+                )
+            )
+        return tuple(laws)
+
+
+# --- solving ---------------------------------------------------------------------------------
+_STATUS_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
+
+_HSL_SOLVERS = ("ma27", "ma57", "ma77", "ma86", "ma97")
+
+
+def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]]:
+    """IPOPT options for the NLP; a requested HSL solver without its library falls back.
+
+    Returns the options and a list of warnings for the user.
+    """
+    requested = dict(settings.ipopt)
+    warnings = []
+    linear_solver = str(requested.pop("linear_solver", "mumps"))
+    library = requested.pop("hsl_library", None)
+    options = {
+        "ipopt.tol": 1e-8,
+        "ipopt.acceptable_tol": 1e-6,
+        "ipopt.max_iter": 1000,
+        "ipopt.mu_strategy": "adaptive",
+        # Measured on Fig. 5: a tiny regularisation of the constraint block in every KKT
+        # factorisation (delta_c ~ 1e-8 mu^0.25) takes IPOPT from 253 iterations to 23:
+        # the stiff feedback modes make the KKT matrix nearly singular.
+        "ipopt.perturb_always_cd": "yes",
+        # Measured on Fig. 5 (benchmarks/): our own variable and constraint scaling makes
+        # IPOPT's gradient-based scaling counterproductive, and MUMPS with the AMF
+        # ordering (2) factors this KKT structure 2.8x faster than its automatic choice.
+        "ipopt.nlp_scaling_method": "none",
+        "ipopt.print_level": 5 if verbose else 0,
+        "ipopt.print_frequency_iter": 1,
+        "ipopt.sb": "yes",
+        "print_time": False,
+        "expand": bool(requested.pop("expand", False)),
+        "exact_derivatives": requested.pop("exact_derivatives", True),
+    }
+    if linear_solver in _HSL_SOLVERS:
+        if library is None or not _library_loads(library):
+            warnings.append(
+                f"linear solver {linear_solver} needs an HSL library (optimize.solver.hsl_library);"
+                f" {'none given' if library is None else repr(library) + ' does not load'}: "
+                "using MUMPS"
+            )
+            linear_solver = "mumps"
+        else:
+            options["ipopt.hsllib"] = str(library)
+    options["ipopt.linear_solver"] = linear_solver
+    if linear_solver == "mumps":
+        # Measured (benchmarks/): MUMPS's own scaling costs 8-11x the factorisation time
+        # here; with it off and AMF ordering the KKT solves are no longer the bottleneck.
+        options["ipopt.mumps_scaling"] = 0
+        options["ipopt.mumps_pivot_order"] = 2
+    for key, value in requested.items():
+        if isinstance(value, bool):  # YAML reads yes/no as booleans; IPOPT wants strings
+            value = "yes" if value else "no"
+        options[key if key.startswith("ipopt.") else f"ipopt.{key}"] = value
+    return options, warnings
+
+
+_WARM_START_OPTIONS = {"ipopt.mu_init": 1e-5}
+
+
+def _library_loads(path) -> bool:
+    import ctypes
+
+    try:
+        ctypes.CDLL(str(path))
+    except OSError:
+        return False
+    return True
+
+
+def solve_collocation(
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    mesh: Mesh,
+    guess: dict,
+    *,
+    verbose: bool = False,
+    warm_start: bool = False,
+) -> tuple[CollocationResult, Transcription, list[str]]:
+    """Build and solve the NLP on one mesh.
+
+    ``warm_start`` says the guess is a previous optimum (mesh refinement): IPOPT then starts
+    with a small barrier parameter instead of pushing the guess into the interior.
+    """
+    transcription = Transcription(manoeuvre, settings, mesh, guess)
+    options, warnings = ipopt_options(settings, verbose)
+    if warm_start:
+        for key, value in _WARM_START_OPTIONS.items():
+            options.setdefault(key, value)
+    nlp = {"x": transcription.w, "f": transcription.f, "g": transcription.g}
+    started = time.perf_counter()
+    exact = options.pop("exact_derivatives", True)
+    if exact is True:
+        exact = "grad_f,jac_g,hess_lag"
+    for name in str(exact).split(",") if exact else ():
+        options[name] = getattr(transcription, name)
+    solver = ca.nlpsol("tssopt_ocp", "ipopt", nlp, options)
+    build_time = transcription.build_time + time.perf_counter() - started
+    x0 = transcription.w0
+    started = time.perf_counter()
+    solution = solver(
+        x0=x0,
+        lbx=transcription.lbw,
+        ubx=transcription.ubw,
+        lbg=transcription.lbg,
+        ubg=transcription.ubg,
+    )
+    solve_time = time.perf_counter() - started
+    stats = solver.stats()
+    result = _result(
+        transcription,
+        np.asarray(solution["x"]).ravel(),
+        float(solution["f"]),
+        stats,
+        solve_time,
+        build_time,
+    )
+    return result, transcription, warnings
+
+
+def _result(transcription, w_scaled, objective, stats, solve_time, build_time) -> CollocationResult:
+    manoeuvre, settings, mesh = transcription.manoeuvre, transcription.settings, transcription.mesh
+    layout = transcription.layout
+    values = transcription.unpack(w_scaled)
+    duration = float(values["T"][0]) if settings.free_duration else manoeuvre.duration
+    window = duration if settings.free_duration else manoeuvre.horizon
+    grid = transcription.grid
+    theta = grid.theta(manoeuvre.theta_start, window)
+    states = (transcription.inverse @ values["Y"]).T
+    accelerations = np.full((theta.size, layout.n_coordinates), np.nan)
+    accelerations[grid.collocation_index] = values["Z"].T
+    gains = dict(manoeuvre.gains)
+    for k, name in enumerate(transcription.free_gains):
+        gains[name] = float(values["G"][k])
+    terms = np.asarray(transcription.term_function(w_scaled)).ravel()
+    margins, worst = constraint_report(transcription, theta, states, values, gains)
+    starts = np.concatenate((grid.start_index, [theta.size - 1]))
+    status = stats.get("return_status", "unknown")
+    return CollocationResult(
+        status=status,
+        success=status in _STATUS_OK,
+        iterations=int(stats.get("iter_count", 0)),
+        solve_time=solve_time,
+        build_time=build_time,
+        mesh=mesh,
+        duration=duration,
+        gains=gains,
+        theta=theta,
+        states=states,
+        accelerations=accelerations,
+        profile=values["P"].T,
+        jerk=values["U"].T,
+        objective=objective,
+        objective_terms=dict(zip(OBJECTIVE_TERMS, terms.tolist(), strict=True)),
+        constraint_margins=margins,
+        worst=worst,
+        variables=w_scaled,
+        stats={k: v for k, v in stats.items() if isinstance(v, int | float | str | bool)},
+        mesh_theta=theta[starts],
+        given_laws=None if settings.free_profile else manoeuvre.sine_laws(),
+        interval_start_index=starts,
+    )
+
+
+def constraint_report(transcription, theta, states, values, gains) -> tuple[dict, dict]:
+    """Smallest slack of every path constraint at the collocation points, and where."""
+    settings, layout = transcription.settings, transcription.layout
+    colloc = transcription.grid.collocation_index
+    outputs = point_outputs(
+        transcription.manoeuvre,
+        settings,
+        theta[colloc],
+        values["Y"][:, colloc],
+        values["Z"],
+        values["P"][:, colloc],
+        gains,
+    )
+    rate = outputs["rate"]
+    margins, worst = {}, {}
+    for j in range(layout.n_tethers):
+        slack, label, quantity = taut_slack(outputs["strain"][j], outputs["tension"][j], settings)
+        k = int(np.argmin(slack))
+        margins[f"taut_{j + 1}"] = float(slack[k])
+        worst[f"taut_{j + 1}"] = {
+            "theta": float(theta[colloc][k]),
+            label: float(quantity[k]),
+            "message": f"tether {j + 1} cannot stay taut: {label} {quantity[k]:.3g} at "
+            f"θ = {theta[colloc][k]:.4g} rad ({theta[colloc][k] / TWO_PI:.4g} orbits)",
+        }
+        beta = states[colloc, layout.beta(j)]
+        required = spin_threshold(beta, settings.spin_margin or 0.0)
+        spin = spin_slack(beta, rate[j], settings.spin_margin)
+        k = int(np.argmin(spin))
+        margins[f"spin_{j + 1}"] = float(spin[k])
+        worst[f"spin_{j + 1}"] = {
+            "theta": float(theta[colloc][k]),
+            "spin_rate": float(rate[j][k]),
+            "message": f"tether {j + 1} cannot keep spinning: β' = {rate[j][k]:.3g} against "
+            f"(1 + margin)·√3|cos β| = {required[k]:.3g} "
+            f"at θ = {theta[colloc][k]:.4g} rad ({theta[colloc][k] / TWO_PI:.4g} orbits)",
+        }
+    return margins, worst

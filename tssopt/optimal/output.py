@@ -1,0 +1,201 @@
+"""What ``tssopt solve`` writes: profile, runs, summary, report and plots.
+
+The files of :data:`SOLVE_FILES` and the plots, from an
+:class:`~tssopt.optimal.driver.OptimizationReport`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tssopt.control import GAINS
+from tssopt.metrics import trajectory_metrics
+from tssopt.optimal.driver import OptimizationReport
+from tssopt.optimal.settings import OBJECTIVE_TERMS
+from tssopt.params import TWO_PI
+
+if TYPE_CHECKING:
+    from tssopt.problem import Problem
+
+__all__ = ["SOLVE_FILES", "metrics_side_by_side", "summary_of", "write_solution"]
+
+
+def metrics_side_by_side(report: OptimizationReport) -> dict:
+    """trajectory_metrics of the optimum and of the baseline."""
+    return {
+        "optimal": trajectory_metrics(report.optimal),
+        "baseline": trajectory_metrics(report.baseline),
+    }
+
+
+SOLVE_FILES = (
+    "profile.csv",
+    "optimal.csv",
+    "baseline.csv",
+    "collocation.csv",
+    "summary.json",
+    "report.md",
+)
+
+
+def profile_columns(report: OptimizationReport) -> dict:
+    """θ and every tether's l0, l0', l0" at the NLP points, and the jerk of their interval."""
+    result = report.result
+    theta = np.unique(result.theta)
+    columns = {"theta": theta, "orbits": theta / TWO_PI}
+    laws = result.profile_laws()
+    for j, law in enumerate(laws, start=1):
+        length, rate, acceleration, jerk = law.derivatives(theta)
+        columns[f"l0_{j}"] = length
+        columns[f"dl0_{j}"] = rate
+        columns[f"ddl0_{j}"] = acceleration
+        columns[f"dddl0_{j}"] = jerk
+    return columns
+
+
+def summary_of(report: OptimizationReport, problem: Problem) -> dict:
+    """The JSON summary: status, solver, objective terms, gains, metrics, verification."""
+    result = report.result
+    return {
+        "status": report.status,
+        "message": report.message,
+        "warnings": report.warnings,
+        "ipopt": {
+            "status": result.status,
+            "iterations": sum(r["iterations"] for r in report.rounds),
+            "time_s": report.timing["ipopt_s"],
+            "rounds": report.rounds,
+        },
+        "timing_s": report.timing,
+        "objective": {
+            "weights": dict(report.settings.weights),
+            "attitude_weights": dict(report.settings.attitude_weights),
+            "weighted_total": report.weighted,
+            "terms": report.terms,
+            "reference": report.reference,
+            "reference_note": "each weighted term is divided by its reference: the sine "
+            "law's value, but for effort the minimum-jerk rest-to-rest profile's 720 Δ²/T⁵",
+        },
+        "gains": {"optimal": result.gains, "baseline": dict(report.manoeuvre.gains)},
+        "duration_orbits": {
+            "optimal": result.duration / TWO_PI,
+            "baseline": report.manoeuvre.duration / TWO_PI,
+        },
+        "metrics": metrics_side_by_side(report),
+        "verification": report.verification,
+        "collocation_constraint_margins": result.constraint_margins,
+        "mesh": {
+            "intervals": result.mesh.intervals,
+            "degree": report.settings.degree,
+            "points": report.settings.points,
+            "largest_interval_error": report.rounds[-1]["max_interval_error"]
+            if report.rounds
+            else None,
+        },
+        "problem": problem.echo(),
+    }
+
+
+def write_solution(report: OptimizationReport, problem: Problem, directory: Path) -> list[Path]:
+    """Write every file of ``tssopt solve`` into ``directory``."""
+    from tssopt.plotting import plot_attitude, plot_profiles, plot_tethers, plt
+    from tssopt.results import write_csv, write_json
+
+    directory.mkdir(parents=True, exist_ok=True)
+    written = [write_csv(directory / "profile.csv", profile_columns(report))]
+    for name, trajectory in (
+        ("optimal.csv", report.optimal),
+        ("baseline.csv", report.baseline),
+        ("collocation.csv", report.collocation),
+    ):
+        if trajectory is not None:
+            written.append(write_csv(directory / name, trajectory.columns()))
+    summary = summary_of(report, problem)
+    written.append(write_json(directory / "summary.json", summary))
+    labels = ["optimal (re-simulated)", "sine law"]
+    runs = [report.optimal, report.baseline]
+    figures = {
+        "attitude.png": plot_attitude(runs, labels, title=f"{problem.name}: attitude"),
+        "tethers.png": plot_tethers(runs, labels, title=f"{problem.name}: tethers"),
+        "profile.png": plot_profiles(report, title=f"{problem.name}: length profiles"),
+    }
+    for name, figure in figures.items():
+        figure.savefig(directory / name, dpi=110)
+        plt.close(figure)
+        written.append(directory / name)
+    (directory / "report.md").write_text(_report_markdown(report, problem, summary))
+    written.append(directory / "report.md")
+    return written
+
+
+def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict) -> str:
+    metrics = summary["metrics"]
+    terms = report.terms
+    lines = [
+        f"# tssopt solve: {problem.name}",
+        "",
+        f"**{report.status}**: {report.message}",
+        "",
+    ]
+    lines += [f"- warning: {warning}" for warning in report.warnings]
+    lines += [
+        "",
+        "## Objective (re-simulated optimum against the sine law, same window)",
+        "",
+        "| term | weight | optimal (collocation) | optimal (re-simulated) | sine law |",
+        "|---|---|---|---|---|",
+    ]
+    for name in OBJECTIVE_TERMS:
+        lines.append(
+            f"| {name} | {report.settings.weights.get(name, 0.0):g} | "
+            f"{terms['optimal_collocation'].get(name, float('nan')):.4g} | "
+            f"{terms['optimal'][name]:.4g} | {terms['baseline'][name]:.4g} |"
+        )
+    lines.append(
+        f"| **weighted total** | | {report.weighted['optimal_collocation']:.4g} | "
+        f"{report.weighted['optimal']:.4g} | {report.weighted['baseline']:.4g} |"
+    )
+    lines += ["", "## Peak attitude over the run [deg] (satellite 1, tether 1)", ""]
+    lines += ["| | χ | φ | γ | η | min strain | min spin margin |", "|---|---|---|---|---|---|---|"]
+    for label in ("optimal", "baseline"):
+        satellite = metrics[label]["satellites"][0]["max_abs_deg"]
+        tether = metrics[label]["tethers"][0]
+        lines.append(
+            f"| {label} | {satellite['chi']:.3g} | {satellite['phi']:.3g} | "
+            f"{satellite['gamma']:.3g} | {tether['max_abs_eta_deg']:.3g} | "
+            f"{tether['strain']['min']:.3g} | {tether['spin_margin_min']:.3g} |"
+        )
+    gains = summary["gains"]
+    lines += ["", "## Gains", "", "| gain | optimal | baseline |", "|---|---|---|"]
+    for name in GAINS:
+        lines.append(f"| {name} | {gains['optimal'][name]:.4g} | {gains['baseline'][name]:.4g} |")
+    verification = report.verification
+    lines += [
+        "",
+        "## Verification by re-simulation (IDAS, full model, same feedback)",
+        "",
+        f"- largest state difference from the collocation solution: "
+        f"{verification.get('max_state_difference', float('nan')):.3g} of its range "
+        f"({verification.get('max_state_difference_state')}, θ = "
+        f"{verification.get('max_state_difference_theta', float('nan')):.4g} rad)",
+        f"- constraints hold between the collocation points: "
+        f"{verification.get('constraints_hold')} ({verification.get('samples')} samples)",
+    ]
+    for name, check in verification.get("constraints", {}).items():
+        lines.append(
+            f"  - {name}: smallest slack {check['min_slack']:.3g} (tolerance "
+            f"{check['tolerance']:.1g}): {'holds' if check['holds'] else 'VIOLATED'}"
+        )
+    lines += ["", "## Mesh", ""]
+    for number, entry in enumerate(report.rounds, start=1):
+        lines.append(
+            f"- round {number}: {entry['intervals']} intervals, IPOPT {entry['status']} in "
+            f"{entry['iterations']} iterations ({entry['solve_time_s']:.1f} s), largest "
+            f"interval error {entry['max_interval_error']:.2e}"
+        )
+    lines += ["", "![profile](profile.png)", "", "![tethers](tethers.png)", ""]
+    lines += ["![attitude](attitude.png)", ""]
+    return "\n".join(lines)

@@ -1,0 +1,273 @@
+"""The physics of one collocation point, and the objective's terms on any trajectory.
+
+:func:`point_function` is the model at one point (θ, y, z, profile, gains) with named
+outputs: the residual ``M z - F`` of the dynamics, strain, tension, the spin slack, the
+spin rate, the attitude and offset-motion integrands and y'. The NLP, the guess, the
+constraint report and the terms of a simulated run all evaluate this one function, so a
+term means the same on a collocation solution and on its IDAS replay.
+:func:`terminal_terms` and :func:`peak_attitude` are the terms at the window's end and
+over it.
+
+The state is used in *relative* coordinates y = T x (χ_i = α_i - β_j in place of α_i),
+which keeps the small attitude angles as variables of their own.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import casadi as ca
+import numpy as np
+
+from tssopt.compiled import BoundedCache
+from tssopt.control import GAINS
+from tssopt.inputs import Inputs, feedback_parameters
+from tssopt.laws import PointLength
+from tssopt.model import Layout
+from tssopt.optimal.constraints import spin_slack_squared
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.settings import ANGLES, OcpSettings
+
+__all__ = [
+    "POINT_OUTPUTS",
+    "attitude_components",
+    "collocation_inputs",
+    "peak_attitude",
+    "point_function",
+    "point_input_function",
+    "point_outputs",
+    "relative_coordinates",
+    "relative_state_names",
+    "terminal_terms",
+]
+
+POINT_OUTPUTS = (
+    "residual",
+    "strain",
+    "tension",
+    "spin",
+    "rate",
+    "attitude",
+    "offset_motion",
+    "ydot",
+)
+
+
+# --- the linear change to relative pitch ------------------------------------------------
+def relative_coordinates(layout: Layout) -> np.ndarray:
+    """T with y = T x: α_i -> χ_i = α_i - β_j(i) (and the same for the rates)."""
+    transform = np.eye(layout.n_states)
+    for i in range(layout.n_bodies):
+        beta = layout.beta(layout.chi_tether(i))
+        for offset in (0, layout.n_coordinates):
+            transform[offset + layout.alpha(i), offset + beta] = -1.0
+    return transform
+
+
+def relative_state_names(layout: Layout) -> list[str]:
+    """Names of the components of y = T x (chi_i, dchi_i in place of alpha_i, dalpha_i)."""
+    return [name.replace("alpha", "chi") for name in layout.state_names]
+
+
+def attitude_components(layout: Layout) -> list[tuple[int, str]]:
+    """(index in y, angle name) of χ_i, φ_i, γ_i of every satellite and η_j of every tether."""
+    components = []
+    for i in range(layout.n_bodies):
+        components += [(layout.alpha(i), "chi"), (layout.phi(i), "phi"), (layout.gamma(i), "gamma")]
+    components += [(layout.eta(j), "eta") for j in range(layout.n_tethers)]
+    return components
+
+
+def weighted_components(layout: Layout, attitude_weights: Mapping[str, float]) -> list[int]:
+    """Indices in y of the attitude angles with a positive weight."""
+    return [
+        index for index, name in attitude_components(layout) if attitude_weights.get(name, 0.0) > 0
+    ]
+
+
+def peak_attitude(
+    layout: Layout, relative: np.ndarray, attitude_weights: Mapping[str, float]
+) -> float | None:
+    """max |angle| over the weighted angles of relative states y (n_states, points).
+
+    None when no angle has a weight (the peak term then has nothing to bound).
+    """
+    selected = weighted_components(layout, attitude_weights)
+    if not selected:
+        return None
+    return float(np.max(np.abs(relative[selected])))
+
+
+# --- the model input at a collocation point ---------------------------------------------
+def collocation_inputs(manoeuvre: Manoeuvre) -> Inputs:
+    """The feedback inputs of the manoeuvre with each length given at the point."""
+    lengths = tuple(PointLength() for _ in range(manoeuvre.n_tethers))
+    return manoeuvre.inputs(lengths, dict.fromkeys(GAINS, 0.0))
+
+
+def _point_input(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
+    """u at a point: lengths (l0, l0') from the profile states, eq. (17) with ``gains``."""
+    inputs = collocation_inputs(manoeuvre)
+    lengths = []
+    for j in range(manoeuvre.n_tethers):
+        lengths += [profile[3 * j], profile[3 * j + 1]]
+    parameters = feedback_parameters(inputs, lengths, gains)
+    return inputs.expression(manoeuvre.layout, theta, x, parameters)
+
+
+def point_input_function(manoeuvre: Manoeuvre) -> ca.Function:
+    """``u(theta, x, profile, gains)``: the model input at a point, as a Function."""
+    layout = manoeuvre.layout
+    theta = ca.SX.sym("theta")
+    x = ca.SX.sym("x", layout.n_states)
+    profile = ca.SX.sym("profile", 3 * layout.n_tethers)
+    gains = ca.SX.sym("gains", len(GAINS))
+    u = _point_input(manoeuvre, theta, x, profile, gains)
+    return ca.Function("profile_inputs", [theta, x, profile, gains], [u])
+
+
+def _offset_coordinates(layout: Layout, u) -> ca.SX:
+    """(a, c) of both ends of every tether: the coordinates offset control moves."""
+    names = ("a_near", "c_near", "a_far", "c_far")
+    return ca.vertcat(
+        *[u[layout.input_index(j, name)] for j in range(layout.n_tethers) for name in names]
+    )
+
+
+_POINT_FUNCTIONS = BoundedCache(32)
+
+
+def point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
+    """The model at one collocation point, ``f(theta, y, z, profile, gains)``.
+
+    Inputs: θ, relative state y, accelerations z = q'', profile (l0, l0', l0" per
+    tether), the six gains (``GAINS`` order). Outputs (:data:`POINT_OUTPUTS`):
+    ``residual`` M z - F; ``strain``, ``tension`` per tether; ``spin`` the squared spin
+    slack (:func:`~tssopt.optimal.constraints.spin_slack_squared`) and ``rate`` β' per
+    tether; ``attitude`` the weighted Σ angle²; ``offset_motion`` |d(a, c)/dθ|² of the
+    attachment points along the motion; ``ydot`` y'.
+    """
+    key = (
+        manoeuvre.system.vector().tobytes(),
+        manoeuvre.system.attachment_array.tobytes(),
+        manoeuvre.offset_radius.tobytes(),
+        manoeuvre.saturation,
+        settings.spin_margin,
+        tuple(sorted(settings.attitude_weights.items())),
+    )
+    return _POINT_FUNCTIONS.get(key, lambda: _build_point_function(manoeuvre, settings))
+
+
+def _build_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
+    system = manoeuvre.system
+    model = manoeuvre.model
+    layout = model.layout
+    nq, nt = layout.n_coordinates, layout.n_tethers
+    transform = relative_coordinates(layout)
+    inverse = np.linalg.inv(transform)
+    theta = ca.SX.sym("theta")
+    y = ca.SX.sym("y", layout.n_states)
+    z = ca.SX.sym("z", nq)
+    profile = ca.SX.sym("profile", 3 * nt)
+    gains = ca.SX.sym("gains", len(GAINS))
+    x = ca.mtimes(ca.DM(inverse), y)
+    u = _point_input(manoeuvre, theta, x, profile, gains)
+    p = ca.DM(system.vector())
+    residual = model.residual(theta, x, u, p, z)
+    outputs = model.outputs(theta, x, u, p)
+    strain, tension_values = outputs[1], outputs[2]
+    spin = []
+    rates = []
+    for j in range(nt):
+        rate = x[layout.rate(layout.beta(j))]
+        rates.append(rate)
+        spin.append(spin_slack_squared(x[layout.beta(j)], rate, settings.spin_margin, ca.cos))
+    angle_weight = {name: settings.attitude_weights.get(name, 0.0) for name in ANGLES}
+    attitude = 0
+    for index, name in attitude_components(layout):
+        attitude += angle_weight[name] * y[index] ** 2
+    # Offset motion: |d(a, c)/dθ|² along the motion, x' = (q', z).
+    moving = _offset_coordinates(layout, u)
+    velocity = ca.vertcat(x[nq:], z)
+    ydot = ca.mtimes(ca.DM(transform), velocity)
+    offset_rate = ca.jtimes(moving, y, ydot)
+    return ca.Function(
+        "collocation_point",
+        [theta, y, z, profile, gains],
+        [
+            residual,
+            strain,
+            tension_values,
+            ca.vertcat(*spin),
+            ca.vertcat(*rates),
+            attitude,
+            ca.sumsqr(offset_rate),
+            ydot,
+        ],
+        ["theta", "y", "z", "profile", "gains"],
+        list(POINT_OUTPUTS),
+    )
+
+
+def point_outputs(
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    theta: np.ndarray,
+    relative: np.ndarray,
+    accelerations: np.ndarray,
+    profile: np.ndarray,
+    gains: Mapping[str, float],
+) -> dict[str, np.ndarray]:
+    """:func:`point_function` at many points, by output name.
+
+    Parameters
+    ----------
+    theta : (M,); relative : (n_states, M) y; accelerations : (n_q, M) z;
+    profile : (3 n_tethers, M); gains : the six gains.
+
+    Returns
+    -------
+    dict of numpy.ndarray, each (size of the output, M).
+    """
+    count = np.size(theta)
+    gain_vector = np.array([gains[name] for name in GAINS])
+    values = point_function(manoeuvre, settings).map(count)(
+        theta=np.reshape(theta, (1, count)),
+        y=relative,
+        z=accelerations,
+        profile=profile,
+        gains=np.repeat(gain_vector[:, None], count, axis=1),
+    )
+    return {name: np.asarray(value) for name, value in values.items()}
+
+
+# --- the terms at the window's end ------------------------------------------------------
+def terminal_terms(layout: Layout, target_spin_rate: float | None) -> ca.Function:
+    """``(residual, spin)`` at the window's end, of the relative state y and the profile.
+
+    ``residual`` is the motion left when the manoeuvre is over: Σ of the squared attitude
+    rates (χ', φ', γ' of every satellite, η' of every tether) and of each separation
+    rate's difference from its commanded l0'; ``spin`` Σ (β' - target)² (0 without a
+    target).
+    """
+    nx, nt = layout.n_states, layout.n_tethers
+    y = ca.SX.sym("y", nx)
+    profile = ca.SX.sym("profile", 3 * nt)
+    x = ca.mtimes(ca.DM(np.linalg.inv(relative_coordinates(layout))), y)
+    residual = 0
+    for i in range(layout.n_bodies):
+        for name in ("alpha", "phi", "gamma"):
+            residual += y[layout.rate(getattr(layout, name)(i))] ** 2
+    for j in range(nt):
+        residual += y[layout.rate(layout.eta(j))] ** 2
+        residual += (x[layout.rate(layout.length(j))] - profile[3 * j + 1]) ** 2
+    spin = 0
+    if target_spin_rate is not None:
+        spin = sum((x[layout.rate(layout.beta(j))] - target_spin_rate) ** 2 for j in range(nt))
+    return ca.Function(
+        "terminal_terms",
+        [y, profile],
+        [residual, spin],
+        ["y", "profile"],
+        ["residual", "spin"],
+    )

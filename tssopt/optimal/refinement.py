@@ -1,0 +1,215 @@
+"""Mesh refinement: the local error of every interval, and the refined mesh.
+
+The error of an interval is measured by integrating the model across it with CVODES
+from its collocation start state (:func:`interval_errors`), through one compiled
+integrator per model structure parametrised by the interval; :func:`refine_mesh`
+splits the intervals above the tolerance. :func:`restarted_states` is the same
+integration chained from the initial state: a replay of the optimum onto new points,
+the next round's warm start.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from tssopt.compiled import BoundedCache, build_integrator, jit_options
+from tssopt.inputs import Inputs
+from tssopt.model import build_model
+from tssopt.optimal.grid import Mesh
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.nlp import CollocationResult
+from tssopt.optimal.physics import relative_coordinates
+from tssopt.optimal.settings import OcpSettings
+
+__all__ = ["interval_errors", "refine_mesh", "restarted_states"]
+
+
+_INTERVAL_INTEGRATORS = BoundedCache(8)
+# Compiling the interval integrator (the model's M⁻¹F and its Jacobian) with gcc -O1 took
+# 12.9 s for two satellites and 27 s for three; for six it ran for over 8 minutes and
+# 7.7 GB before it was stopped. Beyond this many satellites the integrator is interpreted.
+COMPILED_INTERVAL_BODIES = 3
+
+
+def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) -> ca.Function:
+    """CVODES across one mesh interval, in s ∈ [0, 1]: ``xf(x0, p)``.
+
+    ``p`` = (θ_k, h_k, the parameters of ``inputs``, the system vector), so one integrator
+    (cached per model and input structure) serves every interval of every mesh and every
+    problem of that structure; with ``jit`` (and at most ``COMPILED_INTERVAL_BODIES``
+    satellites) its functions are compiled to C once and kept between runs
+    (:mod:`tssopt.compiled`).
+    """
+    key = (n_bodies, inputs.structure(), rtol, jit)
+    return _INTERVAL_INTEGRATORS.get(
+        key, lambda: _build_interval_integrator(n_bodies, inputs, rtol, jit)
+    )
+
+
+def _build_interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool):
+    model = build_model(n_bodies)
+    layout = model.layout
+    nq = layout.n_coordinates
+    x = ca.MX.sym("x", layout.n_states)
+    s = ca.MX.sym("s")
+    start, width = ca.MX.sym("start"), ca.MX.sym("width")
+    law = ca.MX.sym("law", inputs.parameter_values().size)
+    system = ca.MX.sym("system", layout.n_parameters)
+    theta = start + s * width
+    u = inputs.function(layout)(theta, x, law)
+    z = model.accelerations(theta, x, u, system)
+    dae = {
+        "x": x,
+        "t": s,
+        "p": ca.vertcat(start, width, law, system),
+        "ode": width * ca.vertcat(x[nq:], z),
+    }
+    options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
+    compiled = jit and n_bodies <= COMPILED_INTERVAL_BODIES
+    return build_integrator(
+        "interval",
+        "cvodes",
+        dae,
+        0.0,
+        1.0,
+        options,
+        jit=jit_options(("-O1",)) if compiled else None,
+        failure="compiling the interval integrator failed ({}); "
+        "using CasADi's interpreter (slower)",
+        stacklevel=7,
+    )
+
+
+def interval_errors(
+    result: CollocationResult, manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
+) -> np.ndarray:
+    """Local error of every mesh interval, by integrating the model across it.
+
+    From the collocation state at the start of each interval, the model (the solution's
+    profile and gains) is integrated with CVODES to the interval's end and compared with
+    the collocation state there, component by component in relative coordinates
+    (χ, φ, γ, l, β, η and their rates), each over its largest magnitude in the solution
+    (at least 1e-6). This is the interval's local truncation error; unlike the
+    residual of the dynamics between collocation points it is not inflated by the stiff
+    pitch and roll modes that strong offset feedback creates (measured on Fig. 5: a
+    residual of 20 where the local error is 3e-3).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        The largest relative error of each interval.
+    """
+    layout = manoeuvre.layout
+    d = settings.degree
+    N = result.mesh.intervals
+    first = np.arange(N) * (d + 1)
+    integrated = restarted_states(result, manoeuvre, settings, np.arange(N), np.ones(N), rtol=rtol)
+    ends = result.states[first + d + 1]  # the next interval's start (continuity)
+    transform = relative_coordinates(layout)
+    error = (integrated - ends) @ transform.T
+    scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
+    return np.max(np.abs(error) / scale, axis=1)
+
+
+def restarted_states(
+    result: CollocationResult,
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    intervals: np.ndarray,
+    fractions: np.ndarray,
+    *,
+    chained: bool = False,
+    rtol: float = 1e-10,
+) -> np.ndarray:
+    """States at θ_k + f h_k, integrated across interval k from a state at θ_k.
+
+    The state at θ_k is the collocation state there (``chained=False``: the interval's
+    local behaviour, as the refinement's error check needs) or, with ``chained``, the end
+    of the same integration across intervals 0..k-1 from the initial state: a replay of
+    the whole optimum, as IDAS would give it, through the one compiled integrator.
+
+    Parameters
+    ----------
+    intervals : numpy.ndarray of int, shape (M,)
+        The mesh interval k of each requested point.
+    fractions : numpy.ndarray, shape (M,)
+        Its place f in [0, 1] in that interval (f = 0 returns the state at θ_k).
+
+    Returns
+    -------
+    numpy.ndarray, shape (M, n_states)
+        Physical states x, integrated by CVODES with the solution's profile and gains.
+    """
+    layout = manoeuvre.layout
+    N = result.mesh.intervals
+    intervals = np.asarray(intervals, dtype=int)
+    fractions = np.asarray(fractions, dtype=float)
+    first = np.arange(N) * (settings.degree + 1)
+    window = result.duration if settings.free_duration else manoeuvre.horizon
+    widths = result.mesh.widths * window
+    laws = result.profile_laws()
+    if settings.free_profile:
+        pieces = [law.pieces() for law in laws]
+        law_values = [
+            manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains) for k in range(N)
+        ]
+    else:
+        law_values = [manoeuvre.inputs(laws, result.gains)] * N
+    integrator = _interval_integrator(layout.n_bodies, law_values[0], rtol, settings.jit)
+    system = manoeuvre.system.vector()
+    law_parameters = np.column_stack([inputs.parameter_values() for inputs in law_values])
+
+    def parameters(k, fraction):
+        return np.vstack(
+            (
+                result.theta[first[k]],
+                fraction * widths[k],
+                law_parameters[:, k],
+                np.repeat(system[:, None], np.size(k), axis=1),
+            )
+        )
+
+    if chained:
+        chain = integrator.mapaccum("chain", N, ["x0"], ["xf"])
+        ends = np.asarray(chain(x0=result.states[0], p=parameters(np.arange(N), 1.0))["xf"]).T
+        starts = np.vstack((result.states[:1], ends[:-1]))
+    else:
+        starts = result.states[first]
+    states = starts[intervals].copy()
+    moving = np.flatnonzero(fractions > 0)
+    if moving.size:
+        mapped = integrator.map(moving.size, "thread", 2)
+        p = parameters(intervals[moving], fractions[moving])
+        states[moving] = np.asarray(mapped(x0=states[moving].T, p=p)["xf"]).T
+    return states
+
+
+def refine_mesh(mesh: Mesh, errors: np.ndarray, tolerance: float, degree: int, limit: int) -> Mesh:
+    """Split every interval whose error exceeds ``tolerance``.
+
+    An interval of error e is split into ⌈(e/tol)^(1/(degree+1))⌉ equal parts (2 to 8):
+    the local error of Radau collocation falls at least as h^(degree+1), even for the
+    stiff components. If that would exceed ``limit`` intervals, the least erroneous
+    splits are given up first.
+    """
+    parts = np.ones(mesh.intervals, dtype=int)
+    over = errors > tolerance
+    ratio = errors[over] / tolerance
+    parts[over] = np.clip(np.ceil(ratio ** (1.0 / (degree + 1))).astype(int), 2, 8)
+    order = np.argsort(errors)  # least erroneous first
+    position = 0
+    while parts.sum() > limit and position < order.size:
+        k = order[position]
+        if parts[k] > 1:
+            parts[k] -= 1
+        else:
+            position += 1
+    breakpoints = [mesh.breakpoints[0]]
+    end = 0
+    for k in range(mesh.intervals):
+        new = np.linspace(mesh.breakpoints[k], mesh.breakpoints[k + 1], parts[k] + 1)[1:]
+        breakpoints.extend(new)
+        if k < mesh.end:
+            end += parts[k]
+    return Mesh(breakpoints=np.array(breakpoints), end=end)

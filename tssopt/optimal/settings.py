@@ -1,0 +1,285 @@
+"""What a design optimises, under which limits, on which mesh: :class:`OcpSettings`.
+
+The one translator and checker of a problem file's ``optimize:`` section
+(:func:`settings_from_spec`): the schema (:mod:`tssopt.schema`) has checked types and
+ranges; :class:`OcpSettings` checks every rule between its fields, naming the key of
+the file that breaks it, so a settings object built in Python is checked the same way.
+Every field is documented in ``docs/optimize.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tssopt.control import GAINS, OFFSET_GAINS, TENSION_GAINS
+from tssopt.schema import OptimizeSpec, ProblemError
+
+__all__ = [
+    "ANGLES",
+    "DEFAULT_GAIN_BOUNDS",
+    "GAINS",
+    "OBJECTIVE_TERMS",
+    "OFFSET_GAINS",
+    "TENSION_GAINS",
+    "OcpSettings",
+    "OptimizationError",
+    "settings_from_spec",
+]
+
+OBJECTIVE_TERMS = ("attitude", "peak", "residual", "effort", "offset_motion", "time", "spin")
+ANGLES = ("chi", "phi", "gamma", "eta")
+GUESSES = ("sine", "smooth")
+DEFAULT_GAIN_BOUNDS = {
+    # Upper bounds ten times the paper's largest gains (Table 1: mu_alpha 0.2, nu_alpha 1,
+    # mu_phi 0.05, nu_phi 5): stiffer feedback always helps in the model, so they stand for
+    # the offset mechanism's authority and speed. The derivative gains keep a floor: the
+    # stiff pitch and roll modes the feedback creates (100-500 rad/rad) must be damped
+    # physically, not by the collocation scheme (an optimum with mu_phi = 0 relied on the
+    # numerical damping of Radau collocation and rang on in re-simulation). State your
+    # own in optimize.gains.
+    "mu_alpha": (0.05, 2.0),
+    "nu_alpha": (0.0, 10.0),
+    "mu_phi": (0.01, 0.5),
+    "nu_phi": (0.0, 50.0),
+    "mu_l": (0.0, 100.0),
+    "nu_l": (0.0, 100.0),
+}
+
+
+class OptimizationError(ValueError):
+    """The problem cannot be optimised as stated (not an IPOPT failure)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class OcpSettings:
+    """What is optimised, under which constraints, on which mesh, with which solver.
+
+    Every field is documented in ``docs/optimize.md`` (the ``optimize:`` section of a
+    problem file). Rates and accelerations are per radian of true anomaly; angles in
+    radians; ``horizon`` and ``duration_bounds`` in orbits.
+
+    Raises
+    ------
+    ValueError
+        One line per broken rule, each naming the ``optimize.`` key of the file.
+    """
+
+    free_profile: bool = True
+    free_offset_gains: bool = False
+    free_tension_gains: bool = False
+    free_duration: bool = False
+    weights: Mapping[str, float] = field(default_factory=lambda: {"attitude": 1.0})
+    attitude_weights: Mapping[str, float] = field(
+        default_factory=lambda: dict.fromkeys(ANGLES, 1.0)
+    )
+    target_spin_rate: float | None = None
+    min_strain: float | None = 1e-6
+    min_tension: float | None = None
+    spin_margin: float | None = 0.1
+    max_rate: float | None = None
+    max_acceleration: float | None = None
+    max_jerk: float | None = None
+    max_attitude: float | None = None
+    initial_rate: float | str | None = "law"
+    initial_acceleration: float | None = 0.0
+    final_rate: float | None = 0.0
+    final_acceleration: float | None = 0.0
+    duration_bounds: tuple[float, float] = (0.01, 2.0)
+    gain_bounds: Mapping[str, tuple[float, float]] = field(
+        default_factory=lambda: dict(DEFAULT_GAIN_BOUNDS)
+    )
+    horizon: float | None = None
+    intervals: int = 100
+    degree: int = 3
+    points: str = "radau"
+    grading: str = "spin"
+    refine_tolerance: float = 1e-4
+    refine_rounds: int = 4
+    max_intervals: int = 1500
+    jit: bool = True
+    guess: str = "sine"
+    ipopt: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        problems = self.problems()
+        if problems:
+            raise ValueError("\n".join(problems))
+
+    @property
+    def free_gains(self) -> tuple[str, ...]:
+        """The gains the NLP optimises, in the order of ``GAINS``."""
+        return tuple(
+            name
+            for name in GAINS
+            if (name in OFFSET_GAINS and self.free_offset_gains)
+            or (name in TENSION_GAINS and self.free_tension_gains)
+        )
+
+    def problems(self) -> list[str]:
+        """Every rule between the fields that these settings break, by file key."""
+        problems = []
+        for name, weight in self.weights.items():
+            if name not in OBJECTIVE_TERMS:
+                allowed = ", ".join(OBJECTIVE_TERMS)
+                problems.append(f"optimize.objective.{name}: unknown term; allowed: {allowed}")
+            elif weight < 0:
+                problems.append(f"optimize.objective.{name}: {weight!r} must be >= 0")
+        if not any(self.weights.values()):
+            problems.append("optimize.objective: every weight is zero; give at least one term")
+        if self.weights.get("spin") and self.target_spin_rate is None:
+            problems.append("optimize.target_spin_rate: required by the spin objective term")
+        if self.weights.get("time") and not self.free_duration:
+            problems.append("optimize.objective.time: needs 'duration' in optimize.free")
+        if self.free_duration and not self.free_profile:
+            problems.append(
+                "optimize.free: a free duration needs a free profile (add 'profile' to free)"
+            )
+        unknown = set(self.attitude_weights) - set(ANGLES)
+        if unknown:
+            problems.append(
+                f"optimize.attitude_weights: unknown angle(s) {', '.join(sorted(unknown))}; "
+                f"allowed: {', '.join(ANGLES)}"
+            )
+        for name, (low, high) in self.gain_bounds.items():
+            if name not in GAINS:
+                problems.append(f"optimize.gains.{name}: unknown gain; allowed: {', '.join(GAINS)}")
+            elif low < 0:
+                problems.append(f"optimize.gains.{name}: lower bound {low!r} must be >= 0")
+            elif low > high:
+                problems.append(f"optimize.gains.{name}: [{low!r}, {high!r}] needs low <= high")
+        low, high = self.duration_bounds
+        if low > high:
+            problems.append(f"optimize.duration: min {low!r} exceeds max {high!r}")
+        if self.min_strain is not None and self.min_tension is not None:
+            problems.append("optimize.constraints: give min_strain or min_tension, not both")
+        if self.points not in ("radau", "legendre"):
+            problems.append(f"optimize.mesh.points: {self.points!r}; allowed: radau, legendre")
+        if self.grading not in ("uniform", "spin"):
+            problems.append(f"optimize.mesh.grading: {self.grading!r}; allowed: spin, uniform")
+        return problems
+
+
+def _guess_path(guess: str, base: Path | None) -> str:
+    """``sine``, ``smooth``, or the profile file's path (relative to the problem file)."""
+    if guess in GUESSES:
+        return guess
+    path = Path(guess)
+    return str(path if path.is_absolute() or base is None else base / path)
+
+
+def _start_gain_problems(settings: OcpSettings, start_gains: Mapping[str, float]) -> list[str]:
+    """Free gains start from the problem's: they must lie within their bounds.
+
+    IPOPT would move them into the bounds silently, away from the simulated guess (measured
+    on Fig. 3, mu_phi = 0.001 below the floor 0.01: primal infeasibility 99 instead of 4 at
+    the start, and no convergence).
+    """
+    problems = []
+    for name in settings.free_gains:
+        low, high = settings.gain_bounds[name]
+        value = start_gains.get(name, 0.0)
+        if not low <= value <= high:
+            group = "offset" if name in OFFSET_GAINS else "tension"
+            problems.append(
+                f"control.{group}.{name} = {value:g} is where the optimisation starts, but "
+                f"optimize.gains.{name} allows [{low:g}, {high:g}]: start inside the bounds "
+                f"or state your own bounds (optimize.gains.{name}: [low, high])"
+            )
+    return problems
+
+
+def settings_from_spec(
+    spec: OptimizeSpec,
+    *,
+    orbits: float,
+    start_gains: Mapping[str, float],
+    base: Path | None = None,
+) -> OcpSettings:
+    """The :class:`OcpSettings` of a validated ``optimize:`` section.
+
+    Parameters
+    ----------
+    spec : OptimizeSpec
+        The section, as the schema validated it.
+    orbits : float
+        The problem's run (``simulate.orbits``): the window when neither ``horizon`` nor
+        a free duration says otherwise.
+    start_gains : mapping
+        The problem's gains of eq. (17), where free gains start.
+    base : Path, optional
+        The problem file's folder, for a relative profile file in ``guess``.
+
+    Raises
+    ------
+    ProblemError
+        One line per mistake, naming its key.
+    """
+    constraints, boundary = spec.constraints, spec.boundary
+
+    def end(value):
+        return None if value == "free" else value
+
+    gain_bounds = dict(DEFAULT_GAIN_BOUNDS)
+    gain_bounds.update({name: tuple(bounds) for name, bounds in spec.gains.items()})
+    free = set(spec.free)
+    problems = []
+    if not free:
+        # (OcpSettings with nothing free is the collocation of a given law: tests use it.)
+        problems.append(
+            "optimize.free: nothing to optimise; list any of profile, offset_gains, "
+            "tension_gains, duration"
+        )
+    if "duration" in free and spec.horizon is not None:
+        problems.append("optimize.horizon: with a free duration the window is the manoeuvre")
+    horizon = spec.horizon
+    if horizon is None and "duration" not in free:
+        horizon = orbits
+    guess = _guess_path(spec.guess, base) if "profile" in free else "sine"
+    if guess not in GUESSES and not Path(guess).is_file():
+        problems.append(
+            f"optimize.guess: {spec.guess!r} is neither sine, smooth nor a readable profile file"
+        )
+    try:
+        settings = OcpSettings(
+            free_profile="profile" in free,
+            free_offset_gains="offset_gains" in free,
+            free_tension_gains="tension_gains" in free,
+            free_duration="duration" in free,
+            weights=dict(spec.objective),
+            attitude_weights=spec.attitude_weights.model_dump(),
+            target_spin_rate=spec.target_spin_rate,
+            min_strain=constraints.min_strain,
+            min_tension=constraints.min_tension,
+            spin_margin=constraints.spin_margin,
+            max_rate=constraints.max_rate,
+            max_acceleration=constraints.max_acceleration,
+            max_jerk=constraints.max_jerk,
+            max_attitude=math.radians(constraints.max_attitude_deg)
+            if constraints.max_attitude_deg is not None
+            else None,
+            initial_rate=None if boundary.initial_rate == "free" else boundary.initial_rate,
+            initial_acceleration=end(boundary.initial_acceleration),
+            final_rate=end(boundary.final_rate),
+            final_acceleration=end(boundary.final_acceleration),
+            duration_bounds=(spec.duration.min, spec.duration.max),
+            gain_bounds=gain_bounds,
+            horizon=horizon,
+            intervals=spec.mesh.intervals,
+            degree=spec.mesh.degree,
+            points=spec.mesh.points,
+            grading=spec.mesh.grading,
+            refine_tolerance=spec.refine.tolerance,
+            refine_rounds=spec.refine.rounds,
+            max_intervals=spec.refine.max_intervals,
+            guess=guess,
+            ipopt=dict(spec.solver),
+        )
+    except ValueError as error:
+        raise ProblemError(problems + str(error).splitlines()) from None
+    problems += _start_gain_problems(settings, start_gains)
+    if problems:
+        raise ProblemError(problems)
+    return settings

@@ -1,0 +1,117 @@
+"""The objective's terms on any trajectory, and how they are weighed.
+
+:func:`trajectory_terms` evaluates every term of the objective on a simulated run with
+the same point function and end terms the NLP uses (:mod:`tssopt.optimal.physics`), so
+the sine law, the collocation solution and its IDAS replay are compared term by term.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import simpson, trapezoid
+
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.nlp import CollocationResult
+from tssopt.optimal.physics import (
+    peak_attitude,
+    point_outputs,
+    relative_coordinates,
+    terminal_terms,
+)
+from tssopt.optimal.settings import OcpSettings
+from tssopt.params import TWO_PI
+from tssopt.trajectory import Trajectory
+
+__all__ = [
+    "minimum_jerk_effort",
+    "profile_effort",
+    "sine_law_effort",
+    "trajectory_terms",
+    "weighted_total",
+]
+
+
+def trajectory_terms(
+    trajectory: Trajectory,
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    gains,
+    window: float,
+    effort: float,
+) -> dict:
+    """The objective's terms evaluated on a simulated run over [θ_start, θ_start + window].
+
+    The integrals use the trapezoidal rule on the run's samples (which include the window's
+    end); ``effort`` (∫ jerk² dθ) is computed from the profile itself.
+    """
+    layout = trajectory.layout
+    end = manoeuvre.theta_start + window
+    inside = trajectory.theta <= end + 1e-9
+    theta = trajectory.theta[inside]
+    states = trajectory.states[inside]
+    profile = np.zeros((theta.size, 3 * layout.n_tethers))
+    for j in range(layout.n_tethers):
+        profile[:, 3 * j] = trajectory.input(f"l0_{j + 1}")[inside]
+        profile[:, 3 * j + 1] = trajectory.input(f"dl0_{j + 1}")[inside]
+    transform = relative_coordinates(layout)
+    relative = transform @ states.T
+    outputs = point_outputs(
+        manoeuvre,
+        settings,
+        theta,
+        relative,
+        trajectory.accelerations[inside].T,
+        profile.T,
+        gains,
+    )
+    attitude = outputs["attitude"].ravel()
+    motion = outputs["offset_motion"].ravel()
+    final = terminal_terms(layout, settings.target_spin_rate)(
+        y=relative[:, -1], profile=profile[-1]
+    )
+    peak = peak_attitude(layout, relative, settings.attitude_weights)
+    # Trapezoids: the samples are not evenly spaced (collocation points are merged in).
+    return {
+        "attitude": float(trapezoid(attitude, x=theta)),
+        "peak": 0.0 if peak is None else peak,
+        "residual": float(final["residual"]),
+        "effort": float(effort),
+        "offset_motion": float(trapezoid(motion, x=theta)),
+        "time": window / TWO_PI,
+        "spin": float(final["spin"]),
+    }
+
+
+def weighted_total(terms: dict, settings: OcpSettings, reference: dict) -> float:
+    """Σ weight · term / reference over the weighted terms."""
+    total = 0.0
+    for name, weight in settings.weights.items():
+        if weight:
+            base = reference.get(name) or 1.0
+            total += weight * terms[name] / (base if base > 0 else 1.0)
+    return total
+
+
+def minimum_jerk_effort(manoeuvre: Manoeuvre) -> float:
+    """∫ jerk² dθ of the minimum-jerk rest-to-rest profiles: 720 Δ²/T⁵ per tether.
+
+    The reference of the effort term. The sine law's own jerk integral is smaller but
+    not comparable: its acceleration jumps to zero at its end, an impulse of jerk the
+    integral does not see, which any profile that ends smoothly must spread out.
+    """
+    change = manoeuvre.final_lengths - manoeuvre.start_lengths
+    return float(np.sum(720.0 * change**2 / manoeuvre.duration**5))
+
+
+def profile_effort(result: CollocationResult) -> float:
+    """∫ jerk² dθ of the optimal profile (exact: the jerk is constant per interval)."""
+    widths = np.diff(result.mesh_theta)
+    return float(np.sum(widths[:, None] * result.jerk**2))
+
+
+def sine_law_effort(manoeuvre: Manoeuvre) -> float:
+    """∫ jerk² dθ of the manoeuvre's sine laws (Simpson's rule on 4001 points)."""
+    theta = manoeuvre.theta_start + np.linspace(0.0, manoeuvre.duration, 4001)
+    return float(
+        sum(simpson(law.derivatives(theta)[3] ** 2, x=theta) for law in manoeuvre.sine_laws())
+    )

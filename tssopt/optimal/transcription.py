@@ -1,0 +1,676 @@
+"""The NLP of one mesh: variables, constraints, objective, bounds and exact derivatives.
+
+Variables (per NLP point, scaled by nominal values from the initial guess): the state
+in relative coordinates y, the accelerations z = q'' (collocation points only), the
+profile states l_j0, l_j0', l_j0'' of every tether, per interval the jerk l_j0'''
+(constant); optionally the free gains, the duration and the peak bound S.
+
+The dynamics are imposed in implicit form ``M(q, θ) z = F(q, q', θ, u)`` at every
+collocation point (the simulator's own model, no inverse of M), with continuity of
+states and profile across intervals. :class:`Transcription` builds the NLP in steps
+(like rockit's ``add_variables``, ``add_constraints``, ``set_initial``):
+:meth:`~Transcription._add_variables`, :meth:`~Transcription._add_constraints`,
+:meth:`~Transcription._add_objective`, :meth:`~Transcription._add_derivatives`,
+:meth:`~Transcription._set_bounds`, :meth:`~Transcription._set_initial`; the scatter of
+derivatives is :mod:`tssopt.optimal.assembly`'s.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from tssopt.compiled import BoundedCache, compile_function, error_line
+from tssopt.control import GAINS
+from tssopt.optimal.assembly import PointMap, sparse_matrix
+from tssopt.optimal.constraints import taut_bound
+from tssopt.optimal.grid import CollocationGrid, Mesh
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.physics import (
+    attitude_components,
+    point_function,
+    relative_coordinates,
+    terminal_terms,
+)
+from tssopt.optimal.settings import OcpSettings
+from tssopt.params import TWO_PI
+
+__all__ = ["Transcription", "VariableLayout"]
+
+# The nominal values the scaled point function reads, in the order it reads them.
+_SCALE_FIELDS = ("y", "z", "p", "u", "g", "T", "residual", "strain", "tension", "spin", "rate")
+
+
+@dataclass(frozen=True)
+class VariableLayout:
+    """Where each block of variables sits in the NLP vector w: name -> (slice, shape)."""
+
+    slices: dict
+    size: int
+
+    def index(self, name: str, row: int, column: int = 0) -> int:
+        """Position in w of entry (row, column) of block ``name`` (column-major)."""
+        start, shape = self.slices[name][0].start, self.slices[name][1]
+        return start + row + column * shape[0]
+
+    def start(self, name: str) -> int:
+        return self.slices[name][0].start
+
+
+def _variable_layout(blocks: list[tuple[str, tuple]]) -> VariableLayout:
+    slices, offset = {}, 0
+    for name, shape in blocks:
+        count = int(np.prod(shape))
+        slices[name] = (slice(offset, offset + count), shape)
+        offset += count
+    return VariableLayout(slices, offset)
+
+
+def _scale_vector(nominal: dict) -> np.ndarray:
+    """The nominal values the NLP point functions read, in the order they read them."""
+    return np.concatenate(
+        [np.atleast_1d(np.asarray(nominal[name], dtype=float)) for name in _SCALE_FIELDS]
+    )
+
+
+# --- the scaled point function of the NLP ------------------------------------------------
+_NLP_POINT_FUNCTIONS = BoundedCache(16)
+
+
+def _nlp_point_key(manoeuvre: Manoeuvre, settings: OcpSettings) -> tuple:
+    return (
+        manoeuvre.system.vector().tobytes(),
+        manoeuvre.system.attachment_array.tobytes(),
+        manoeuvre.theta_start,
+        manoeuvre.horizon,
+        manoeuvre.offset_radius.tobytes(),
+        manoeuvre.saturation,
+        tuple(sorted(manoeuvre.gains.items())),
+        settings.free_gains,
+        settings.free_duration,
+        settings.min_tension is not None,
+        settings.spin_margin,
+        tuple(sorted(settings.attitude_weights.items())),
+        settings.jit,
+    )
+
+
+def nlp_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
+    """The point function of the NLP on scaled variables, its Jacobian and Hessian.
+
+    Inputs ``v`` (scaled): the point's y (relative coordinates), z, profile, the
+    interval's jerk, the free gains and, if free, the duration; ``s`` the point's place
+    in the normalised window; ``scales`` the nominal values (:func:`_scale_vector`).
+    Outputs, stacked: Θ y'/y_nom, Θ (l0', l0", jerk)/p_nom, the scaled residual
+    M z - F, the taut and spin constraint values, and the integrands Θ·attitude,
+    Θ·offset motion and Θ·Σ jerk² of the objective; ``offsets`` says where each block
+    starts.
+
+    Built once per manoeuvre and settings (the nominal values are an input, so every
+    mesh of a refinement shares them) and, with ``settings.jit``, compiled to C:
+    measured 12x faster Hessians than CasADi's interpreter for a 6 s compilation.
+    """
+    return _NLP_POINT_FUNCTIONS.get(
+        _nlp_point_key(manoeuvre, settings), lambda: _build_nlp_point(manoeuvre, settings)
+    )
+
+
+def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
+    layout = manoeuvre.layout
+    nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
+    free_gains = settings.free_gains
+    ng, nT = len(free_gains), int(settings.free_duration)
+    physics = point_function(manoeuvre, settings)
+    v = ca.SX.sym("v", nx + nq + 3 * nt + nt + ng + nT)
+    s = ca.SX.sym("s")
+    sizes = {"y": nx, "z": nq, "p": 3 * nt, "u": nt, "g": ng, "T": 1, "residual": nq}
+    sizes.update(strain=1, tension=1, spin=1, rate=1)
+    scales = ca.SX.sym("scales", sum(sizes[name] for name in _SCALE_FIELDS))
+    nominal = dict(
+        zip(
+            _SCALE_FIELDS,
+            ca.vertsplit(scales, np.cumsum([0] + [sizes[n] for n in _SCALE_FIELDS]).tolist()),
+            strict=True,
+        )
+    )
+    parts = ca.vertsplit(v, np.cumsum([0, nx, nq, 3 * nt, nt, ng, nT]).tolist())
+    y_s, z_s, p_s, u_s, g_s = parts[:5]
+    y = y_s * nominal["y"]
+    z = z_s * nominal["z"]
+    profile = p_s * nominal["p"]
+    jerk = u_s * nominal["u"]
+    gains = []
+    for name in GAINS:
+        if name in free_gains:
+            k = free_gains.index(name)
+            gains.append(g_s[k] * nominal["g"][k])
+        else:
+            gains.append(manoeuvre.gains[name])
+    gains = ca.vertcat(*gains)
+    window = parts[5][0] * nominal["T"] if nT else manoeuvre.horizon
+    theta = manoeuvre.theta_start + s * window
+    out = physics(theta=theta, y=y, z=z, profile=profile, gains=gains)
+    rates = []
+    for j in range(nt):
+        rates += [profile[3 * j + 1], profile[3 * j + 2], jerk[j]]
+    taut_quantity, _ = taut_bound(settings)
+    blocks = {
+        "ydot": window * out["ydot"] / nominal["y"],
+        "pdot": window * ca.vertcat(*rates) / nominal["p"],
+        "residual": out["residual"] / nominal["residual"],
+        "taut": out[taut_quantity] / nominal[taut_quantity],
+        "spin": out["spin"] / nominal["spin"],
+        "rate": out["rate"] / nominal["rate"],
+        "attitude": window * out["attitude"],
+        "offset_motion": window * out["offset_motion"],
+        "effort": window * ca.sumsqr(jerk),
+    }
+    offsets, position = {}, 0
+    for name, block in blocks.items():
+        offsets[name] = position
+        position += block.numel()
+    o = ca.vertcat(*blocks.values())
+    mu = ca.SX.sym("mu", o.numel())
+    point = ca.Function("nlp_point", [v, s, scales], [o], ["v", "s", "scales"], ["o"])
+    jacobian = ca.Function("nlp_point_jacobian", [v, s, scales], [ca.jacobian(o, v)])
+    hessian = ca.Function(
+        "nlp_point_hessian", [v, s, scales, mu], [ca.triu(ca.hessian(ca.dot(mu, o), v)[0])]
+    )
+    messages = []
+    if settings.jit:
+        try:
+            point, jacobian, hessian = (compile_function(f) for f in (point, jacobian, hessian))
+        except RuntimeError as error:
+            messages.append(
+                f"compiling the collocation functions failed ({error_line(error)}); "
+                "using CasADi's interpreter (slower)"
+            )
+    return {
+        "point": point,
+        "jacobian": jacobian,
+        "hessian": hessian,
+        "v": v.numel(),
+        "o": o.numel(),
+        "offsets": offsets,
+        "warnings": messages,
+    }
+
+
+def _scaled_terminal_function(layout, settings: OcpSettings, nominal: dict) -> ca.Function:
+    """(residual, spin) at the window's end of scaled (y, profile), its Jacobian and the
+    Hessian of their weighted sum."""
+    nx, nt = layout.n_states, layout.n_tethers
+    v = ca.SX.sym("end", nx + 3 * nt)
+    y = v[:nx] * ca.DM(nominal["y"])
+    profile = v[nx:] * ca.DM(nominal["p"])
+    end = terminal_terms(layout, settings.target_spin_rate)(y=y, profile=profile)
+    terms = ca.vertcat(end["residual"], end["spin"])
+    weights = ca.SX.sym("weights", 2)
+    return ca.Function(
+        "terminal",
+        [v, weights],
+        [terms, ca.jacobian(terms, v), ca.triu(ca.hessian(ca.dot(weights, terms), v)[0])],
+        ["end", "weights"],
+        ["terms", "jacobian", "hessian"],
+    )
+
+
+class Transcription:
+    """The NLP of one mesh, with exact derivatives assembled point by point.
+
+    Attributes after construction: ``w`` (the MX variables), ``f`` and ``g``,
+    ``grad_f``, ``jac_g`` and ``hess_lag`` (CasADi Functions of the exact derivatives,
+    checked against CasADi's AD by a test), ``lbw``/``ubw``, ``lbg``/``ubg``, ``w0``
+    (scaled initial point), ``term_function`` (every objective term of w, in
+    ``OBJECTIVE_TERMS`` order), ``nominal`` (the scales), ``grid``, ``variables`` and
+    ``groups`` (first row and count per point of each path-constraint group).
+    """
+
+    def __init__(self, manoeuvre: Manoeuvre, settings: OcpSettings, mesh: Mesh, guess: dict):
+        started = time.perf_counter()
+        self.manoeuvre, self.settings, self.mesh = manoeuvre, settings, mesh
+        self.layout = manoeuvre.layout
+        self.grid = CollocationGrid.of(mesh, settings)
+        self.transform = relative_coordinates(self.layout)
+        self.inverse = np.linalg.inv(self.transform)
+        self.free_gains = settings.free_gains
+        self._add_variables()
+        self.nominal = self._nominal(guess)
+        self._nlp_point = nlp_point_function(manoeuvre, settings)
+        self.warnings = list(self._nlp_point["warnings"])
+        self._map_points()
+        self._add_constraints()
+        self._add_objective(guess.get("reference_terms") or {})
+        self._add_derivatives()
+        self._set_bounds(guess["profile"], guess["jerk"])
+        self._set_initial(guess)
+        self.build_time = time.perf_counter() - started
+
+    # -- variables ---------------------------------------------------------------------
+    def _add_variables(self) -> None:
+        layout, settings, grid = self.layout, self.settings, self.grid
+        nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
+        N, d = grid.intervals, grid.degree
+        self.variables = _variable_layout(
+            [
+                ("Y", (nx, grid.n_points)),
+                ("Z", (nq, N * d)),
+                ("P", (3 * nt, grid.n_points)),
+                ("U", (nt, N)),
+                ("G", (len(self.free_gains),)),
+                ("T", (int(settings.free_duration),)),
+                ("S", (int(bool(settings.weights.get("peak", 0.0))),)),
+            ]
+        )
+        self.w = ca.MX.sym("w", self.variables.size)
+
+    def _map_points(self) -> None:
+        """Which variables every collocation point reads, and its outputs o as MX."""
+        layout, grid, index = self.layout, self.grid, self.variables.index
+        nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
+        d = grid.degree
+        ng, nT = len(self.free_gains), int(self.settings.free_duration)
+        n_c = grid.collocation_index.size
+        local = np.empty((self._nlp_point["v"], n_c), dtype=np.int64)
+        for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
+            column = k * (d + 1) + r
+            rows = [index("Y", i, column) for i in range(nx)]
+            rows += [index("Z", i, k * d + r - 1) for i in range(nq)]
+            rows += [index("P", i, column) for i in range(3 * nt)]
+            rows += [index("U", j, k) for j in range(nt)]
+            rows += [self.variables.start("G") + g for g in range(ng)]
+            rows += [self.variables.start("T")] if nT else []
+            local[:, p] = rows
+        s_row = ca.DM(grid.places[grid.collocation_index]).T
+        scales = ca.DM(_scale_vector(self.nominal))
+        self.points = PointMap(
+            local=local,
+            n_outputs=self._nlp_point["o"],
+            arguments=[s_row, scales],
+            shared=[False, True],
+        )
+        self.o_values = ca.vec(self.points.values(self._nlp_point["point"], self.w))
+
+    # -- constraints -------------------------------------------------------------------
+    def _add_constraints(self) -> None:
+        """g = L w + B o: collocation and continuity, the peak epigraph, path constraints."""
+        self._L = ([], [], [])
+        self._B = ([], [], [])
+        self._row = 0
+        self._lower, self._upper = [], []
+        self._add_collocation()
+        self._add_continuity()
+        self._lower.append(np.zeros(self._row))
+        self._upper.append(np.zeros(self._row))
+        self._add_peak_epigraph()
+        self._add_path_constraints()
+        self.n_g = self._row
+        self.lbg, self.ubg = np.concatenate(self._lower), np.concatenate(self._upper)
+        n_w, no, n_c = self.variables.size, self.points.n_outputs, self.points.n_points
+        self._L_matrix = sparse_matrix(*self._L, (self.n_g, n_w))
+        self._B_matrix = sparse_matrix(*self._B, (self.n_g, no * n_c))
+        self.g = ca.mtimes(self._L_matrix, self.w) + ca.mtimes(self._B_matrix, self.o_values)
+
+    def _linear(self, row: int, column: int, value: float) -> None:
+        self._L[0].append(row)
+        self._L[1].append(column)
+        self._L[2].append(value)
+
+    def _point_term(self, row: int, output: int, value: float) -> None:
+        self._B[0].append(row)
+        self._B[1].append(output)
+        self._B[2].append(value)
+
+    def _add_collocation(self) -> None:
+        """Σ_m C[m, r] x_m - h · x'(point r) = 0 for the states and the free profile."""
+        grid, settings, mesh = self.grid, self.settings, self.mesh
+        C, d, index = grid.differentiation, grid.degree, self.variables.index
+        widths = mesh.widths
+        no, out = self.points.n_outputs, self._nlp_point["offsets"]
+        nx, nt = self.layout.n_states, self.layout.n_tethers
+        for block, height in (("Y", nx), ("P", 3 * nt)):
+            target = "ydot" if block == "Y" else "pdot"
+            for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
+                if block == "P" and (k >= mesh.end or not settings.free_profile):
+                    continue  # a held or given profile is fixed by bounds
+                for i in range(height):
+                    for m in np.flatnonzero(C[:, r - 1]):
+                        self._linear(self._row, index(block, i, k * (d + 1) + m), C[m, r - 1])
+                    self._point_term(self._row, p * no + out[target] + i, -widths[k])
+                    self._row += 1
+
+    def _add_continuity(self) -> None:
+        """Σ_m D[m] x_m = x at the next interval's start."""
+        grid, settings, mesh = self.grid, self.settings, self.mesh
+        D, d, index = grid.continuity, grid.degree, self.variables.index
+        nx, nt = self.layout.n_states, self.layout.n_tethers
+        for block, height in (("Y", nx), ("P", 3 * nt)):
+            intervals = grid.intervals if block == "Y" else mesh.end if settings.free_profile else 0
+            for k in range(intervals):
+                for i in range(height):
+                    for m in np.flatnonzero(D):
+                        self._linear(self._row, index(block, i, k * (d + 1) + m), D[m])
+                    self._linear(self._row, index(block, i, (k + 1) * (d + 1)), -1.0)
+                    self._row += 1
+
+    def _add_peak_epigraph(self) -> None:
+        """Peak objective: |angle| <= S at every collocation point (linear, epigraph form)."""
+        if not self.variables.slices["S"][1][0]:
+            return
+        grid, index, nominal = self.grid, self.variables.index, self.nominal
+        d = grid.degree
+        components = [
+            component
+            for component, name in attitude_components(self.layout)
+            if self.settings.attitude_weights.get(name, 0.0) > 0
+        ]
+        peak_index = self.variables.start("S")
+        first = self._row
+        for k, r in zip(grid.interval_of, grid.local_of, strict=True):
+            column = k * (d + 1) + r
+            for component in components:
+                factor = nominal["y"][component] / nominal["S"]
+                for sign in (1.0, -1.0):
+                    self._linear(self._row, index("Y", component, column), sign * factor)
+                    self._linear(self._row, peak_index, -1.0)
+                    self._row += 1
+        self._lower.append(np.full(self._row - first, -np.inf))
+        self._upper.append(np.zeros(self._row - first))
+
+    def _add_path_constraints(self) -> None:
+        """The dynamics' residual, taut tethers and spin at every collocation point."""
+        settings, nominal = self.settings, self.nominal
+        nq, nt = self.layout.n_coordinates, self.layout.n_tethers
+        no, out, n_c = self.points.n_outputs, self._nlp_point["offsets"], self.points.n_points
+        quantity, bound = taut_bound(settings)
+        groups = [("residual", nq, 0.0, 0.0)]
+        if settings.min_tension is not None or settings.min_strain is not None:
+            groups.append(("taut", nt, bound / nominal[quantity], np.inf))
+        if settings.spin_margin is not None:
+            groups += [("spin", nt, 0.0, np.inf), ("rate", nt, 0.0, np.inf)]
+        self.groups = {}
+        for name, count, low, high in groups:
+            self.groups[name] = (self._row, count)
+            for p in range(n_c):
+                for i in range(count):
+                    self._point_term(self._row, p * no + out[name] + i, 1.0)
+                    self._row += 1
+            self._lower.append(np.full(count * n_c, low))
+            self._upper.append(np.full(count * n_c, high))
+
+    # -- objective ---------------------------------------------------------------------
+    def _add_objective(self, reference: dict) -> None:
+        """f = Σ weight/reference · term: integrals, end terms, time and peak."""
+        settings, grid, variables = self.settings, self.grid, self.variables
+        no, out, n_c = self.points.n_outputs, self._nlp_point["offsets"], self.points.n_points
+        self.term_reference = {}
+
+        def weight(name):
+            value = settings.weights.get(name, 0.0)
+            if not value:
+                return 0.0
+            base = reference.get(name)
+            base = base if base is not None and base > 0 else 1.0
+            self.term_reference[name] = base
+            return value / base
+
+        quadrature_weight = grid.quadrature_weights
+        term_c = {}
+        c = np.zeros(no * n_c)
+        for name in ("attitude", "offset_motion", "effort"):
+            vector = np.zeros(no * n_c)
+            vector[np.arange(n_c) * no + out[name]] = quadrature_weight
+            term_c[name] = vector
+            c += weight(name) * vector
+        self._c = c
+        last = grid.n_points - 1
+        nx, nt = self.layout.n_states, self.layout.n_tethers
+        self._end_local = [variables.index("Y", i, last) for i in range(nx)]
+        self._end_local += [variables.index("P", i, last) for i in range(3 * nt)]
+        self._end_weights = ca.DM([weight("residual"), weight("spin")])
+        self._terminal = _scaled_terminal_function(self.layout, settings, self.nominal)
+        end_terms, self._end_jacobian, self._end_hessian = self._terminal(
+            self.w[self._end_local], self._end_weights
+        )
+        self._time_weight = weight("time")
+        window = self._window_expression()
+        o_values = self.o_values
+        f = ca.dot(ca.DM(c), o_values) + ca.dot(self._end_weights, end_terms)
+        self.f = f + self._time_weight * window / TWO_PI
+        n_peak = variables.slices["S"][1][0]
+        peak = self.w[variables.start("S")] * self.nominal["S"] if n_peak else ca.MX(0)
+        self._peak_weight = weight("peak")
+        self.f += self._peak_weight * peak
+        self.term_function = ca.Function(
+            "terms",
+            [self.w],
+            [
+                ca.vertcat(
+                    ca.dot(ca.DM(term_c["attitude"]), o_values),
+                    peak,
+                    end_terms[0],
+                    ca.dot(ca.DM(term_c["effort"]), o_values),
+                    ca.dot(ca.DM(term_c["offset_motion"]), o_values),
+                    window / TWO_PI,
+                    end_terms[1],
+                )
+            ],
+        )
+
+    def _window_expression(self):
+        if self.settings.free_duration:
+            return self.w[self.variables.start("T")] * self.nominal["T"]
+        return ca.MX(self.manoeuvre.horizon)
+
+    # -- exact derivatives -------------------------------------------------------------
+    def _add_derivatives(self) -> None:
+        """jac_g, grad_f and hess_lag from the point functions' own derivatives."""
+        w, variables, nominal = self.w, self.variables, self.nominal
+        n_w, n_g = variables.size, self.n_g
+        parameters = ca.MX.sym("p", 0)
+        jac_pattern, jac_nz, parts = self.points.jacobian(
+            self._nlp_point["jacobian"], w, *self._B, self._L, n_g, n_w
+        )
+        self.jac_g = ca.Function(
+            "jac_g",
+            [w, parameters],
+            [self.g, ca.MX(jac_pattern, jac_nz)],
+            ["x", "p"],
+            ["g", "jac_g_x"],
+        )
+        gradient = self.points.gradient(parts, self._c, n_w)
+        end_local = self._end_local
+        end_gradient = ca.mtimes(ca.transpose(self._end_jacobian), self._end_weights)
+        gradient += ca.mtimes(
+            sparse_matrix(
+                end_local, range(len(end_local)), np.ones(len(end_local)), (n_w, len(end_local))
+            ),
+            end_gradient,
+        )
+        if self.settings.free_duration:
+            start = variables.start("T")
+            scale = self._time_weight * nominal["T"] / TWO_PI
+            gradient += sparse_matrix([start], [0], [scale], (n_w, 1))
+        if variables.slices["S"][1][0]:
+            scale = self._peak_weight * nominal["S"]
+            gradient += sparse_matrix([variables.start("S")], [0], [scale], (n_w, 1))
+        self.grad_f = ca.Function(
+            "grad_f", [w, parameters], [self.f, ca.densify(gradient)], ["x", "p"], ["f", "grad_f_x"]
+        )
+        sigma = ca.MX.sym("lam_f")
+        lam = ca.MX.sym("lam_g", n_g)
+        mu = sigma * ca.DM(self._c) + ca.mtimes(self._B_matrix.T, lam)
+        hess_pattern, hess_nz, end_scatter = self.points.hessian(
+            self._nlp_point["hessian"], w, mu, end_local, self._end_hessian, n_w
+        )
+        if end_scatter is not None:
+            hess_nz += sigma * ca.mtimes(end_scatter, self._end_hessian.nz[:])
+        self.hess_lag = ca.Function(
+            "hess_lag",
+            [w, parameters, sigma, lam],
+            [ca.MX(hess_pattern, hess_nz)],
+            ["x", "p", "lam_f", "lam_g"],
+            ["triu_hess_gamma_x_x"],
+        )
+
+    # -- scaling and packing ---------------------------------------------------------
+    def _nominal(self, guess: dict) -> dict:
+        """Nominal value of every variable and constraint group, from the guess."""
+        layout = self.layout
+        y = guess["y"]
+        floor_y = np.full(layout.n_states, 1e-6)
+        for j in range(layout.n_tethers):
+            floor_y[layout.length(j)] = 1.0
+            floor_y[layout.rate(layout.length(j))] = 1e-3
+        y_nominal = np.maximum(np.max(np.abs(y), axis=1), floor_y)
+        z_nominal = np.maximum(np.max(np.abs(guess["z"]), axis=1), 1e-6)
+        p_nominal = np.maximum(np.max(np.abs(guess["profile"]), axis=1), 1e-3)
+        u_nominal = np.maximum(np.max(np.abs(guess["jerk"]), axis=1), 1e-3)
+        g_nominal = np.array(
+            [max(abs(self.manoeuvre.gains[name]), 1e-2) for name in self.free_gains]
+        )
+        slices = self.variables.slices
+        w = np.ones(self.variables.size)
+        w[slices["Y"][0]] = np.repeat(y_nominal[:, None], slices["Y"][1][1], axis=1).ravel("F")
+        w[slices["Z"][0]] = np.repeat(z_nominal[:, None], slices["Z"][1][1], axis=1).ravel("F")
+        w[slices["P"][0]] = np.repeat(p_nominal[:, None], slices["P"][1][1], axis=1).ravel("F")
+        w[slices["U"][0]] = np.repeat(u_nominal[:, None], slices["U"][1][1], axis=1).ravel("F")
+        w[slices["G"][0]] = g_nominal
+        if self.settings.free_duration:
+            w[slices["T"][0]] = self.manoeuvre.duration
+        if self.settings.weights.get("peak", 0.0):
+            w[slices["S"][0]] = guess["peak"]
+        residual = np.maximum(guess["residual_scale"], 1e-12 * np.max(guess["residual_scale"]))
+        return {
+            "S": guess.get("peak", 1.0),
+            "w": w,
+            "y": y_nominal,
+            "z": z_nominal,
+            "p": p_nominal,
+            "u": u_nominal,
+            "g": g_nominal,
+            "T": self.manoeuvre.duration,
+            "residual": np.maximum(residual, 1e-12),
+            "strain": max(float(np.max(np.abs(guess["strain"]))), 1e-12),
+            "tension": max(float(np.max(np.abs(guess["tension"]))), 1e-12),
+            "spin": max(float(np.max(np.abs(guess["spin"]))), 1.0),
+            "rate": max(float(np.max(np.abs(guess["rate"]))), 1e-3) if "rate" in guess else 1.0,
+        }
+
+    def _pack(self, guess: dict) -> np.ndarray:
+        slices = self.variables.slices
+        w = np.zeros(self.variables.size)
+        w[slices["Y"][0]] = guess["y"].ravel("F")
+        w[slices["Z"][0]] = guess["z"].ravel("F")
+        w[slices["P"][0]] = guess["profile"].ravel("F")
+        w[slices["U"][0]] = guess["jerk"].ravel("F")
+        gains = guess.get("gains", self.manoeuvre.gains)
+        w[slices["G"][0]] = [gains[name] for name in self.free_gains]
+        if self.settings.free_duration:
+            w[slices["T"][0]] = guess.get("duration", self.manoeuvre.duration)
+        return w
+
+    def unpack(self, w_scaled: np.ndarray) -> dict:
+        w = np.asarray(w_scaled).ravel() * self.nominal["w"]
+        out = {}
+        for name, (index, shape) in self.variables.slices.items():
+            block = w[index]
+            out[name] = block.reshape(shape, order="F") if len(shape) == 2 else block
+        return out
+
+    # -- bounds and the initial point ----------------------------------------------------
+    def _set_bounds(self, given_profile: np.ndarray, given_jerk: np.ndarray) -> None:
+        """Bounds of w: the initial state and profile, the end, reel and gain limits.
+
+        ``given_profile`` and ``given_jerk`` are the problem's own law at the points (the
+        profile when it is not free).
+        """
+        settings, manoeuvre, layout = self.settings, self.manoeuvre, self.layout
+        slices = self.variables.slices
+        w_scale = self.nominal["w"]
+        nt = layout.n_tethers
+        lbw = np.full(self.variables.size, -np.inf)
+        ubw = np.full(self.variables.size, np.inf)
+
+        def fix(name, row, column, value, upper=None):
+            index, shape = slices[name]
+            flat = index.start + row + column * shape[0]
+            scale = w_scale[flat]
+            lbw[flat] = value / scale
+            ubw[flat] = (value if upper is None else upper) / scale
+
+        def bound_row(name, row, low, high, columns=None):
+            index, shape = slices[name]
+            columns = range(shape[1]) if columns is None else columns
+            for column in columns:
+                flat = index.start + row + column * shape[0]
+                lbw[flat] = low / w_scale[flat] if low is not None else -np.inf
+                ubw[flat] = high / w_scale[flat] if high is not None else np.inf
+
+        y0 = self.transform @ manoeuvre.initial_state
+        for row, value in enumerate(y0):
+            fix("Y", row, 0, value)
+        d = settings.degree
+        n_points = slices["P"][1][1]
+        end_column = self.mesh.end * (d + 1)
+        for j in range(nt):
+            fix("P", 3 * j, 0, manoeuvre.start_lengths[j])
+            if settings.initial_rate is not None:
+                fix("P", 3 * j + 1, 0, manoeuvre.initial_rates[j])
+            if settings.initial_acceleration is not None:
+                fix("P", 3 * j + 2, 0, settings.initial_acceleration)
+            # The manoeuvre ends at mesh point `end`. After it (if the window runs on) the
+            # length holds, so it ends at rest. The profile there is fixed by bounds and
+            # has no collocation equations (measured: fixing it takes IPOPT 28 iterations
+            # on Fig. 5, leaving it to the equations 376).
+            holds = end_column < n_points - 1
+            for column in range(end_column, n_points):
+                fix("P", 3 * j, column, manoeuvre.final_lengths[j])
+                if settings.final_rate is not None or holds:
+                    fix("P", 3 * j + 1, column, settings.final_rate if not holds else 0.0)
+                if settings.final_acceleration is not None or holds:
+                    value = settings.final_acceleration if not holds else 0.0
+                    fix("P", 3 * j + 2, column, value)
+            for k in range(self.mesh.end, self.mesh.intervals):
+                fix("U", j, k, 0.0)
+            if settings.max_rate is not None:
+                bound_row("P", 3 * j + 1, -settings.max_rate, settings.max_rate, range(end_column))
+            if settings.max_acceleration is not None:
+                limit = settings.max_acceleration
+                bound_row("P", 3 * j + 2, -limit, limit, range(end_column))
+            if settings.max_jerk is not None:
+                bound_row("U", j, -settings.max_jerk, settings.max_jerk, range(self.mesh.end))
+            if not settings.free_profile:
+                # The problem's own law (gains only): its values at every point, by bounds.
+                for row in range(3 * j, 3 * j + 3):
+                    for column in range(n_points):
+                        fix("P", row, column, given_profile[row, column])
+                for k in range(self.mesh.intervals):
+                    fix("U", j, k, given_jerk[j, k])
+        if settings.max_attitude is not None:
+            limit = settings.max_attitude
+            rows = [layout.alpha(i) for i in range(layout.n_bodies)]
+            rows += [layout.phi(i) for i in range(layout.n_bodies)]
+            rows += [layout.gamma(i) for i in range(layout.n_bodies)]
+            rows += [layout.eta(j) for j in range(nt)]
+            for row in rows:
+                bound_row("Y", row, -limit, limit, range(1, slices["Y"][1][1]))
+        for k, name in enumerate(self.free_gains):
+            low, high = settings.gain_bounds[name]
+            index = slices["G"][0].start + k
+            lbw[index] = low / w_scale[index]
+            ubw[index] = high / w_scale[index]
+        if settings.weights.get("peak", 0.0):
+            lbw[slices["S"][0]] = 0.0
+        if settings.free_duration:
+            index = slices["T"][0].start
+            low, high = settings.duration_bounds
+            lbw[index] = TWO_PI * low / w_scale[index]
+            ubw[index] = TWO_PI * high / w_scale[index]
+        self.lbw, self.ubw = lbw, ubw
+
+    def _set_initial(self, guess: dict) -> None:
+        self.w0 = self._pack(guess) / self.nominal["w"]

@@ -1,0 +1,104 @@
+"""Verification of an optimum by re-simulation: states, and constraints between points.
+
+The optimal profile and gains are replayed through IDAS with the full model
+(:func:`tssopt.simulate.simulate`); :func:`verify` compares the replay with the
+collocation solution at its points and checks every path constraint on the replay's
+samples, between the collocation points.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tssopt.metrics import spin_margin
+from tssopt.optimal.constraints import spin_slack, taut_bound, taut_slack
+from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.nlp import CollocationResult
+from tssopt.optimal.physics import relative_coordinates, relative_state_names
+from tssopt.optimal.settings import OcpSettings
+from tssopt.trajectory import Trajectory
+
+__all__ = ["verify"]
+
+
+def verify(
+    result: CollocationResult,
+    collocation: Trajectory,
+    optimal: Trajectory,
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+) -> dict:
+    """Collocation against re-simulation, and the constraints between collocation points."""
+    layout = optimal.layout
+    position = {t: k for k, t in enumerate(optimal.theta)}
+    rows = [position[t] for t in collocation.theta if t in position]
+    # Compared in relative coordinates (χ, not α = χ + β), each state over its largest
+    # magnitude in the collocation solution (at least 1e-6).
+    transform = relative_coordinates(layout)
+    simulated = optimal.states[rows] @ transform.T
+    colocated = collocation.states[: len(rows)] @ transform.T
+    scale = np.maximum(np.max(np.abs(colocated), axis=0), 1e-6)
+    absolute = np.abs(simulated - colocated)
+    difference = absolute / scale
+    worst = np.unravel_index(np.argmax(difference), difference.shape)
+    names = relative_state_names(layout)
+    window_end = manoeuvre.theta_start + (
+        result.duration if settings.free_duration else manoeuvre.horizon
+    )
+    inside = optimal.theta <= window_end + 1e-9
+    checks = {}
+    for j in range(layout.n_tethers):
+        strain = optimal.outputs["strain"][inside, j]
+        tension = optimal.outputs["tension"][inside, j]
+        slack, label, _ = taut_slack(strain, tension, settings)
+        floor = taut_bound(settings)[1]
+        tolerance = 1e-2 * max(floor, 1e-12 if label == "tension" else 1e-9)
+        k = int(np.argmin(slack))
+        checks[f"taut_{j + 1}"] = {
+            "min_slack": float(slack[k]),
+            "theta": float(optimal.theta[inside][k]),
+            "tolerance": tolerance,
+            "holds": bool(slack[k] >= -tolerance),
+        }
+        if settings.spin_margin is not None:
+            beta = optimal.state(f"beta_{j + 1}")[inside]
+            rate = optimal.state(f"dbeta_{j + 1}")[inside]
+            slack = spin_slack(beta, rate, settings.spin_margin)
+            k = int(np.argmin(slack))
+            tolerance = 1e-3 * math.sqrt(3)
+            checks[f"spin_{j + 1}"] = {
+                "min_slack": float(slack[k]),
+                "theta": float(optimal.theta[inside][k]),
+                "tolerance": tolerance,
+                "holds": bool(slack[k] >= -tolerance),
+                "min_plain_spin_margin": float(spin_margin(beta, rate).min()),
+            }
+    if settings.max_attitude is not None:
+        columns = optimal.columns()
+        peak = 0.0
+        for i in range(1, layout.n_bodies + 1):
+            for name in ("chi", "phi", "gamma"):
+                peak = max(peak, float(np.max(np.abs(columns[f"{name}_{i}"][inside]))))
+        for j in range(1, layout.n_tethers + 1):
+            peak = max(peak, float(np.max(np.abs(columns[f"eta_{j}"][inside]))))
+        tolerance = 1e-2 * settings.max_attitude
+        checks["attitude"] = {
+            "min_slack": settings.max_attitude - peak,
+            "tolerance": tolerance,
+            "holds": bool(peak <= settings.max_attitude + tolerance),
+        }
+    return {
+        "max_state_difference": float(difference[worst]),
+        "max_state_difference_absolute": float(absolute[worst]),
+        "max_state_difference_state": names[worst[1]],
+        "max_state_difference_theta": float(collocation.theta[worst[0]]),
+        "state_difference_note": "largest |re-simulated - collocation| over the collocation "
+        "points, per state over its largest magnitude there (at least 1e-6), in relative "
+        "coordinates (chi = alpha - beta)",
+        "resimulation_status": optimal.status,
+        "constraints": checks,
+        "constraints_hold": all(c["holds"] for c in checks.values()),
+        "samples": int(inside.sum()),
+    }

@@ -1,0 +1,317 @@
+"""The YAML schema of problem files (pydantic), and how its errors are told.
+
+Types and ranges of every key live here; cross-key checks and the translation into
+validated objects are :mod:`tssopt.problem`'s (the system, laws and simulation) and
+:mod:`tssopt.optimal.settings`'s (the ``optimize:`` section). Every mistake becomes one
+line of :class:`ProblemError` naming its key path, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
+
+from tssopt.model import MAX_BODIES
+
+__all__ = ["OptimizeSpec", "ProblemError", "ProblemSpec", "format_path", "pydantic_problems"]
+
+
+class ProblemError(ValueError):
+    """A problem file is wrong; ``problems`` holds one message per mistake."""
+
+    def __init__(self, problems: Sequence[str]):
+        self.problems = list(problems)
+        super().__init__("\n".join(self.problems))
+
+
+# --- numbers ---------------------------------------------------------------------------
+def _number(value: Any) -> float:
+    # PyYAML reads 1e8 (no dot) as a string: accept numeric strings, refuse booleans.
+    if isinstance(value, bool):
+        raise ValueError("expected a number, not a boolean")
+    if isinstance(value, int | float):
+        number = float(value)
+    elif isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            raise ValueError("expected a number") from None
+    else:
+        raise ValueError("expected a number")
+    if not math.isfinite(number):
+        raise ValueError("expected a finite number")
+    return number
+
+
+def _number_or_list(value: Any) -> tuple[float, ...]:
+    if isinstance(value, list | tuple):
+        if not value:
+            raise ValueError("expected a number or a non-empty list of numbers")
+        return tuple(_number(v) for v in value)
+    return (_number(value),)
+
+
+def _inertia_triples(value: Any) -> tuple[tuple[float, ...], ...]:
+    if not isinstance(value, list | tuple) or not value:
+        raise ValueError("expected [Ix, Iy, Iz] or one such list per satellite")
+    if all(not isinstance(v, list | tuple) for v in value):
+        value = [value]
+    triples = []
+    for triple in value:
+        numbers = _number_or_list(triple)
+        if len(numbers) != 3:
+            raise ValueError(f"expected [Ix, Iy, Iz], got {list(numbers)}")
+        triples.append(numbers)
+    return tuple(triples)
+
+
+def _positive_numbers(value: Any) -> tuple[float, ...]:
+    numbers = _number_or_list(value)
+    for number in numbers:
+        if not number > 0:
+            raise ValueError(f"{number!r} must be > 0")
+    return numbers
+
+
+def _non_negative_numbers(value: Any) -> tuple[float, ...]:
+    numbers = _number_or_list(value)
+    for number in numbers:
+        if not number >= 0:
+            raise ValueError(f"{number!r} must be >= 0")
+    return numbers
+
+
+Number = Annotated[float, BeforeValidator(_number)]
+Numbers = Annotated[tuple[float, ...], BeforeValidator(_number_or_list)]
+PositiveNumbers = Annotated[tuple[float, ...], BeforeValidator(_positive_numbers)]
+NonNegativeNumbers = Annotated[tuple[float, ...], BeforeValidator(_non_negative_numbers)]
+Inertias = Annotated[tuple[tuple[float, ...], ...], BeforeValidator(_inertia_triples)]
+
+
+class _Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+
+class ScalesSpec(_Spec):
+    """Reference scales for the physical echo of a nondimensional problem."""
+
+    mass: Number = Field(gt=0, description="m2 [kg]")
+    length: Number = Field(gt=0, description="L_ref [m]")
+    rate: Number = Field(gt=0, description="mean motion Ω [rad/s]")
+
+
+class PhysicalSpec(_Spec):
+    """The system in SI units; tether lengths under ``tethers`` are then in metres."""
+
+    mass: PositiveNumbers = Field(description="kg, one per satellite (or one for all)")
+    inertia: Inertias = Field(description="[Ix, Iy, Iz] kg m², per satellite or one for all")
+    offset: NonNegativeNumbers = Field(description="radial attachment offset r [m], per tether")
+    EA: PositiveNumbers = Field(description="tether axial rigidity [N], per tether or one")
+    mean_motion: Number = Field(gt=0, description="Ω [rad/s]")
+
+
+class SystemSpec(_Spec):
+    bodies: int = Field(ge=2, le=MAX_BODIES)
+    C: PositiveNumbers | None = None
+    f: PositiveNumbers | None = None
+    g: PositiveNumbers | None = None
+    K1: Numbers | None = None
+    K2: Numbers | None = None
+    offset: NonNegativeNumbers | None = None
+    scales: ScalesSpec | None = None
+    physical: PhysicalSpec | None = None
+
+
+class OrbitSpec(_Spec):
+    e: Number = Field(default=0.0, ge=0, lt=1)
+
+
+class RatesSpec(_Spec):
+    chi: Number = 0.001
+    phi: Number = 0.001
+    gamma: Number = 0.001
+    eta: Number = 0.001
+
+
+class InitialSpec(_Spec):
+    spin_rate: Number
+    rates: RatesSpec = RatesSpec()
+    separation_rate: Literal["law", "zero"] = "law"
+
+
+class SineSpec(_Spec):
+    law: Literal["sine"]
+    from_: Number = Field(alias="from", gt=0)
+    to: Number = Field(gt=0)
+    orbits: Number = Field(gt=0)
+    start: Number = 0.0
+
+
+class ConstantSpec(_Spec):
+    law: Literal["constant"]
+    length: Number = Field(gt=0)
+
+
+class TableSpec(_Spec):
+    law: Literal["table"]
+    file: str | None = None
+    column: str = "l0_1"
+    orbits: Numbers | None = None
+    length: Numbers | None = None
+
+
+TetherSpec = Annotated[SineSpec | ConstantSpec | TableSpec, Field(discriminator="law")]
+
+
+class OffsetGainsSpec(_Spec):
+    mu_alpha: Number = Field(default=0.0, ge=0)
+    nu_alpha: Number = Field(default=0.0, ge=0)
+    mu_phi: Number = Field(default=0.0, ge=0)
+    nu_phi: Number = Field(default=0.0, ge=0)
+    saturation: Number = Field(default=0.9, gt=0, lt=1)
+
+
+class TensionGainsSpec(_Spec):
+    mu_l: Number = Field(default=0.0, ge=0)
+    nu_l: Number = Field(default=0.0, ge=0)
+
+
+class ControlSpec(_Spec):
+    offset: OffsetGainsSpec = OffsetGainsSpec()
+    tension: TensionGainsSpec = TensionGainsSpec()
+
+
+class SimulateSpec(_Spec):
+    orbits: Number = Field(default=1.0, gt=0)
+    samples_per_orbit: int = Field(default=2000, ge=1, le=10_000_000)
+    start: Number = 0.0
+    rtol: Number = Field(default=1e-8, gt=0, lt=1)
+    atol: Number = Field(default=1e-10, gt=0, lt=1)
+    method: Literal["idas-dae", "idas-ode", "cvodes"] = "idas-dae"
+    max_num_steps: int = Field(default=500_000, ge=1)
+    jit: bool = False
+
+
+def _bounds_pair(value: Any) -> tuple[float, float]:
+    numbers = _number_or_list(value)
+    if len(numbers) != 2 or not numbers[0] <= numbers[1]:
+        raise ValueError("expected [low, high] with low <= high")
+    return numbers
+
+
+Bounds = Annotated[tuple[float, float], BeforeValidator(_bounds_pair)]
+
+
+class ConstraintsSpec(_Spec):
+    min_strain: Number | None = Field(default=1e-6, ge=0)
+    min_tension: Number | None = Field(default=None, ge=0)
+    spin_margin: Number | None = Field(default=0.1, ge=0)
+    max_rate: Number | None = Field(default=None, gt=0)
+    max_acceleration: Number | None = Field(default=None, gt=0)
+    max_jerk: Number | None = Field(default=None, gt=0)
+    max_attitude_deg: Number | None = Field(default=None, gt=0)
+
+
+class BoundarySpec(_Spec):
+    initial_rate: Literal["law", "free"] | Number = "law"
+    initial_acceleration: Literal["free"] | Number = 0.0
+    final_rate: Literal["free"] | Number = 0.0
+    final_acceleration: Literal["free"] | Number = 0.0
+
+
+class DurationSpec(_Spec):
+    min: Number = Field(default=0.01, gt=0)
+    max: Number = Field(default=2.0, gt=0)
+
+
+class MeshSpec(_Spec):
+    intervals: int = Field(default=100, ge=2, le=20000)
+    degree: int = Field(default=3, ge=1, le=9)
+    points: Literal["radau", "legendre"] = "radau"
+    grading: Literal["spin", "uniform"] = "spin"
+
+
+class RefineSpec(_Spec):
+    tolerance: Number = Field(default=1e-4, gt=0)
+    rounds: int = Field(default=4, ge=0, le=20)
+    max_intervals: int = Field(default=1500, ge=2)
+
+
+class AttitudeWeightsSpec(_Spec):
+    chi: Number = Field(default=1.0, ge=0)
+    phi: Number = Field(default=1.0, ge=0)
+    gamma: Number = Field(default=1.0, ge=0)
+    eta: Number = Field(default=1.0, ge=0)
+
+
+class OptimizeSpec(_Spec):
+    """The ``optimize:`` section (``tssopt solve``); see docs/optimize.md."""
+
+    free: list[Literal["profile", "offset_gains", "tension_gains", "duration"]] = ["profile"]
+    objective: dict[str, Number] = Field(default_factory=lambda: {"attitude": 1.0, "effort": 1e-3})
+    attitude_weights: AttitudeWeightsSpec = AttitudeWeightsSpec()
+    target_spin_rate: Number | None = None
+    constraints: ConstraintsSpec = ConstraintsSpec()
+    boundary: BoundarySpec = BoundarySpec()
+    duration: DurationSpec = DurationSpec()
+    gains: dict[str, Bounds] = Field(default_factory=dict)
+    horizon: Number | None = Field(default=None, gt=0)
+    mesh: MeshSpec = MeshSpec()
+    refine: RefineSpec = RefineSpec()
+    guess: str = "smooth"
+    solver: dict[str, Any] = Field(default_factory=dict)
+
+
+class ProblemSpec(_Spec):
+    name: str = Field(min_length=1)
+    description: str = ""
+    system: SystemSpec
+    orbit: OrbitSpec = OrbitSpec()
+    initial: InitialSpec
+    tethers: list[TetherSpec] = Field(min_length=1)
+    control: ControlSpec = ControlSpec()
+    simulate: SimulateSpec = SimulateSpec()
+    optimize: OptimizeSpec | None = None
+
+
+def format_path(location: Sequence) -> str:
+    text = ""
+    for key in location:
+        if isinstance(key, int):
+            text += f"[{key}]"
+        else:
+            text += ("." if text else "") + str(key)
+    return text or "(top level)"
+
+
+_UNION_TAGS = {"sine", "constant", "table"}
+
+
+def pydantic_problems(error: ValidationError) -> list[str]:
+    problems = []
+    for item in error.errors():
+        location = list(item["loc"])
+        # Drop the discriminator tag pydantic inserts after a tether index.
+        location = [
+            key
+            for k, key in enumerate(location)
+            if not (key in _UNION_TAGS and k > 0 and isinstance(location[k - 1], int))
+        ]
+        where = format_path(location)
+        message = item["msg"].removeprefix("Value error, ")
+        kind = item["type"]
+        if kind == "extra_forbidden":
+            problems.append(f"{where}: unknown key (value {item['input']!r})")
+        elif kind == "missing":
+            problems.append(f"{where}: required key is missing")
+        elif kind == "union_tag_invalid":
+            law = item["input"].get("law") if isinstance(item["input"], dict) else None
+            problems.append(f"{where}.law: {law!r} is not a law; allowed: sine, constant, table")
+        elif kind == "union_tag_not_found":
+            problems.append(f"{where}.law: required key is missing (sine, constant or table)")
+        else:
+            problems.append(f"{where}: {message} (got {item['input']!r})")
+    return problems
