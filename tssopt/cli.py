@@ -237,7 +237,8 @@ REPRODUCE_FILES = ("claims.csv", "report.md", "report.html")
 
 
 def _reproduce(arguments) -> int:
-    from tssopt.reproduce import default_problem_directory, reproduce_paper, write_report
+    from tssopt.reproduce import default_problem_directory, reproduce_paper
+    from tssopt.reproduce_report import write_report
 
     problems = arguments.problems or default_problem_directory()
     if not (problems / "fig2a.yaml").exists():

@@ -29,12 +29,21 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from tssopt import analytic
+from tssopt.claims import (
+    ATTITUDE_BOUND_DEG,
+    CRITICAL_HORIZON_ORBITS,
+    CRITICAL_TOLERANCE,
+    Reproduction,
+    attitude_peak_deg,
+    oscillation_period,
+    peak_deg,
+    turn_times,
+)
 from tssopt.equilibrium import EquilibriumError
 from tssopt.metrics import spin_margin
 from tssopt.params import TWO_PI
@@ -42,110 +51,14 @@ from tssopt.problem import Problem, load_problem
 from tssopt.simulate import simulate
 from tssopt.trajectory import Trajectory
 
-__all__ = [
-    "ATTITUDE_BOUND_DEG",
-    "CASES",
-    "Claim",
-    "Reproduction",
-    "default_problem_directory",
-    "reproduce_paper",
-]
+__all__ = ["CASES", "Reproduction", "default_problem_directory", "reproduce_paper"]
 
-ATTITUDE_BOUND_DEG = 1.0
-CRITICAL_HORIZON_ORBITS = 1.0
-CRITICAL_TOLERANCE = 0.02
 CASES = ("fig2", "fig3", "fig4", "fig5", "critical", "stability")
 
 
 def default_problem_directory() -> Path:
     """The repository's ``problems/`` directory (tssopt is installed from its checkout)."""
     return Path(__file__).resolve().parent.parent / "problems"
-
-
-@dataclass
-class Claim:
-    """One quantitative claim of the paper and what we find for it."""
-
-    claim: str
-    figure: str
-    quantity: str
-    paper: float | str
-    closed_form: float | str
-    simulated: float | str
-    note: str = ""
-
-    @property
-    def rel_diff_paper(self) -> float | str:
-        """(ours - paper)/paper, ours being the simulated value, else the closed form."""
-        ours = self.simulated if isinstance(self.simulated, float) else self.closed_form
-        if isinstance(self.paper, float) and isinstance(ours, float) and self.paper != 0:
-            return (ours - self.paper) / abs(self.paper)
-        return "n/a"
-
-    def row(self) -> dict:
-        return {
-            "claim": self.claim,
-            "figure": self.figure,
-            "quantity": self.quantity,
-            "paper": self.paper,
-            "closed_form": self.closed_form,
-            "simulated": self.simulated,
-            "rel_diff_paper": self.rel_diff_paper,
-            "note": self.note,
-        }
-
-
-@dataclass
-class Reproduction:
-    """The claims and the runs behind them."""
-
-    claims: list[Claim] = field(default_factory=list)
-    trajectories: dict[str, Trajectory] = field(default_factory=dict)
-    searches: dict[str, dict] = field(default_factory=dict)
-
-    def add(self, *args, **kwargs) -> None:
-        self.claims.append(Claim(*args, **kwargs))
-
-
-# --- measurements on trajectories ------------------------------------------------------
-def _deg_peak(values) -> float:
-    return float(np.degrees(np.max(np.abs(values))))
-
-
-def _attitude_peak(trajectory: Trajectory, names=("chi", "phi", "gamma"), mask=None) -> float:
-    """Largest |angle| [deg] of satellite 1 among ``names``, over the samples in ``mask``."""
-    columns = trajectory.columns()
-    selection = slice(None) if mask is None else mask
-    return max(_deg_peak(columns[f"{name}_1"][selection]) for name in names)
-
-
-def _linear_crossings(theta, values) -> np.ndarray:
-    """θ where ``values`` changes sign (linear interpolation between samples)."""
-    sign = np.signbit(values)
-    index = np.flatnonzero(sign[1:] != sign[:-1])
-    return theta[index] - values[index] * (theta[index + 1] - theta[index]) / (
-        values[index + 1] - values[index]
-    )
-
-
-def oscillation_period(theta, values) -> float:
-    """Mean period [rad] of an oscillation, from the crossings of its mean."""
-    crossings = _linear_crossings(theta, values - np.mean(values))
-    if crossings.size < 3:
-        return float("nan")
-    return float(2 * (crossings[-1] - crossings[0]) / (crossings.size - 1))
-
-
-def turn_times(trajectory: Trajectory, tether: int = 1) -> np.ndarray:
-    """θ at which β_j passes each multiple of 2π."""
-    beta = trajectory.state(f"beta_{tether}")
-    turns = np.floor(beta / TWO_PI)
-    index = np.flatnonzero(np.diff(turns) != 0)
-    level = TWO_PI * turns[index + 1]
-    theta = trajectory.theta
-    return theta[index] + (level - beta[index]) * (theta[index + 1] - theta[index]) / (
-        beta[index + 1] - beta[index]
-    )
 
 
 def _run(problem: Problem) -> Trajectory:
@@ -188,7 +101,7 @@ def _figure2(report: Reproduction, directory: Path, log: Callable) -> None:
             + (". The paper's 4.52e-4 is 4.5206e-4 to three digits" if rate == 20.0 else ""),
         )
         for quantity, paper in zip(("chi", "phi", "gamma"), paper_peaks[rate], strict=True):
-            ours = _deg_peak(columns[f"{quantity}_1"])
+            ours = peak_deg(columns[f"{quantity}_1"])
             note = ""
             if abs(ours - paper) > 0.05 * paper:
                 note = (
@@ -266,7 +179,7 @@ def _peak_attitude(directory: Path, rate: float, overrides: Sequence[str]) -> fl
         return math.inf
     if not trajectory.success:
         return math.inf
-    return _attitude_peak(trajectory)
+    return attitude_peak_deg(trajectory)
 
 
 def _critical_value(evaluate: Callable[[float], float], start: float, stop: float):
@@ -379,14 +292,28 @@ def _figure3(report: Reproduction, directory: Path, log: Callable) -> None:
     report.trajectories["fig3"] = trajectory
     log("fig3: the same without control")
     report.trajectories["fig3-uncontrolled"] = _run(_problem(directory, "fig3-uncontrolled"))
-    columns = trajectory.columns()
-    theta = trajectory.theta
-    end = TWO_PI * 0.25
-    at_end = int(np.argmin(np.abs(theta - end)))
-    after = theta >= end
-    rate = columns["dbeta_1"]
-    rigid = analytic.spin_rate_after_two_body(280.0, 200.0, 2000.0)
-    stretched = analytic.strain_corrected_spin_rate(280.0, 200.0, 2000.0, C=1e8, offset=2.0)
+    _figure3_spin_rates(report, trajectory)
+    _figure3_strains(report, trajectory)
+    _figure3_period_and_attitude(report, trajectory)
+    log("fig3: spin-rate limits of the deployment (bisection on β0')")
+    _spin_limits(report, directory)
+
+
+_FIG3_END = TWO_PI * 0.25  # the deployment ends at 0.25 orbit
+_FIG3_RIGID = analytic.spin_rate_after_two_body(280.0, 200.0, 2000.0)
+
+
+def _fig3_stretched() -> dict:
+    return analytic.strain_corrected_spin_rate(280.0, 200.0, 2000.0, C=1e8, offset=2.0)
+
+
+def _figure3_spin_rates(report: Reproduction, trajectory: Trajectory) -> None:
+    """β' at and after the end of the deployment against eqs. (10) and (15)."""
+    theta, rate = trajectory.theta, trajectory.columns()["dbeta_1"]
+    at_end = int(np.argmin(np.abs(theta - _FIG3_END)))
+    after = theta >= _FIG3_END
+    end = _FIG3_END
+    rigid, stretched = _FIG3_RIGID, _fig3_stretched()
     late = turn_times(trajectory)
     late = late[late >= end]
     turn_average = (
@@ -425,7 +352,13 @@ def _figure3(report: Reproduction, directory: Path, log: Callable) -> None:
         "turn-averaged β' after the deployment (2π per turn time), which angular-momentum "
         "arguments predict; the paper's 2.25 could not be reproduced from eqs. (15)-(16)",
     )
-    strain = columns["strain_1"]
+
+
+def _figure3_strains(report: Reproduction, trajectory: Trajectory) -> None:
+    """The strain at the start and after the deployment against eqs. (4), (10), (15)."""
+    strain = trajectory.columns()["strain_1"]
+    after = trajectory.theta >= _FIG3_END
+    rigid, stretched = _FIG3_RIGID, _fig3_stretched()
     report.add(
         "initial strain fig3",
         "3",
@@ -472,6 +405,13 @@ def _figure3(report: Reproduction, directory: Path, log: Callable) -> None:
         "eq. (4) at β = 90° and the eq. (15) spin; with the paper's 2.25 it is 9.58e-5: "
         "the printed 9.58e-4 is an exponent slip",
     )
+
+
+def _figure3_period_and_attitude(report: Reproduction, trajectory: Trajectory) -> None:
+    """The tether period after the deployment (eq. 12) and the steady-state attitude."""
+    columns, theta = trajectory.columns(), trajectory.theta
+    rate = columns["dbeta_1"]
+    after = theta >= _FIG3_END
     # β' swings twice per turn, with the tension: its period is the tether period, free
     # of the ripple of the axial vibration that the strain itself carries.
     period = oscillation_period(theta[after], rate[after]) / TWO_PI
@@ -498,15 +438,13 @@ def _figure3(report: Reproduction, directory: Path, log: Callable) -> None:
     second_half = theta >= 0.5 * theta[-1]
     paper = {"chi": 2.5e-3, "phi": 1.5e-4, "gamma": 3.5e-3, "eta": 2.2e-4}
     for name, value in paper.items():
-        ours = _deg_peak(columns[f"{name}_1"][second_half])
+        ours = peak_deg(columns[f"{name}_1"][second_half])
         note = "second half of the run, with the gains of fig3.yaml (Table 1's are lost to OCR)"
         if abs(ours - value) > 0.05 * value:
             note += "; other gains give other peaks (tssopt solve optimises them)"
         report.add(
             f"steady-state |{name}| fig3", "3", f"max |{name}_1| [deg]", value, "n/a", ours, note
         )
-    log("fig3: spin-rate limits of the deployment (bisection on β0')")
-    _spin_limits(report, directory)
 
 
 def _deployment_margin(directory: Path, rate: float) -> tuple[float, float]:
@@ -688,8 +626,8 @@ def _figure5(report: Reproduction, directory: Path, log: Callable) -> None:
     report.trajectories["fig5-uncontrolled"] = free
     second_half = trajectory.theta >= 0.5 * trajectory.theta[-1]
     for name in ("chi", "phi", "gamma"):
-        ours = _attitude_peak(trajectory, (name,), second_half)
-        uncontrolled = _attitude_peak(free, (name,), second_half)
+        ours = attitude_peak_deg(trajectory, (name,), second_half)
+        uncontrolled = attitude_peak_deg(free, (name,), second_half)
         report.add(
             f"bounded |{name}| fig5",
             "5",
@@ -711,7 +649,7 @@ def _stability(report: Reproduction, directory: Path, log: Callable) -> None:
         beta = trajectory.state("beta_1")[after]
         rate_after = trajectory.state("dbeta_1")[after]
         margin = float(spin_margin(beta, rate_after).min())
-        peak = _attitude_peak(trajectory, mask=after)
+        peak = attitude_peak_deg(trajectory, mask=after)
         final = analytic.spin_rate_after_two_body(rate, 200.0, 2000.0)
         report.add(
             f"steady-spin condition beta0'={rate:g}",
@@ -768,136 +706,3 @@ def reproduce_paper(
         if name in selected:
             _SECTIONS[name](report, directory, log)
     return report
-
-
-# --- writing the report -------------------------------------------------------------------
-_FIGURES = {
-    "fig2.png": (("fig2a", "fig2b"), ("Fig. 2a: β0' = 2", "Fig. 2b: β0' = 20")),
-    "fig3.png": (("fig3", "fig3-uncontrolled"), ("Fig. 3: with control", "without control")),
-    "fig4.png": (("fig4",), ("Fig. 4: three bodies, retrieval",)),
-    "fig5.png": (("fig5", "fig5-uncontrolled"), ("Fig. 5: e = 0.05, control", "no control")),
-}
-
-
-def _cell(value) -> str:
-    if isinstance(value, float):
-        if not math.isfinite(value):
-            return str(value)
-        return f"{value:.4g}"
-    return str(value)
-
-
-def _markdown_cell(value) -> str:
-    return _cell(value).replace("|", "\\|")
-
-
-def claims_table(claims: Sequence[Claim]) -> str:
-    """The claims as a Markdown table."""
-    lines = [
-        "| claim | fig. | quantity | paper | closed form | simulated | rel. diff. | note |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for claim in claims:
-        row = claim.row()
-        difference = row["rel_diff_paper"]
-        shown = f"{100 * difference:+.1f} %" if isinstance(difference, float) else difference
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    _markdown_cell(row["claim"]),
-                    row["figure"],
-                    _markdown_cell(row["quantity"]),
-                    _markdown_cell(row["paper"]),
-                    _markdown_cell(row["closed_form"]),
-                    _markdown_cell(row["simulated"]),
-                    shown,
-                    _markdown_cell(row["note"]),
-                ]
-            )
-            + " |"
-        )
-    return "\n".join(lines)
-
-
-def write_report(reproduction: Reproduction, directory: str | Path) -> list[Path]:
-    """Write claims.csv, report.md, report.html and the redrawn figures into ``directory``."""
-    import csv
-
-    import markdown
-
-    from tssopt.plotting import plot_paper_figure, plt
-    from tssopt.results import write_json
-
-    directory = Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    written = []
-    path = directory / "claims.csv"
-    with path.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=list(Claim("", "", "", 0.0, 0.0, 0.0).row()))
-        writer.writeheader()
-        for claim in reproduction.claims:
-            writer.writerow(
-                {k: _cell(v) if isinstance(v, float) else v for k, v in claim.row().items()}
-            )
-    written.append(path)
-    figures = []
-    for name, (keys, labels) in _FIGURES.items():
-        present = [
-            (k, label)
-            for k, label in zip(keys, labels, strict=True)
-            if k in reproduction.trajectories
-        ]
-        if not present:
-            continue
-        figure = plot_paper_figure(
-            [reproduction.trajectories[k] for k, _ in present], [label for _, label in present]
-        )
-        figure.savefig(directory / name, dpi=110)
-        plt.close(figure)
-        figures.append(name)
-        written.append(directory / name)
-    text = _report_markdown(reproduction, figures)
-    (directory / "report.md").write_text(text)
-    html = markdown.markdown(text, extensions=["tables"])
-    (directory / "report.html").write_text(
-        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>tssopt reproduce</title>"
-        "<style>body{font-family:sans-serif;max-width:1200px;margin:2em auto}"
-        "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #bbb;"
-        "padding:3px 6px;vertical-align:top}img{max-width:100%}</style></head><body>"
-        + html
-        + "</body></html>\n"
-    )
-    write_json(directory / "searches.json", reproduction.searches)
-    written += [directory / "report.md", directory / "report.html", directory / "searches.json"]
-    return written
-
-
-def _report_markdown(reproduction: Reproduction, figures: Sequence[str]) -> str:
-    over = [
-        c
-        for c in reproduction.claims
-        if isinstance(c.rel_diff_paper, float) and abs(c.rel_diff_paper) > 0.05
-    ]
-    lines = [
-        "# Kumar & Yasaka (2005), reproduced by tssopt",
-        "",
-        "Every quantitative claim of the paper beside the closed-form value (`tssopt.analytic`) "
-        "and our simulation of the full model (`tssopt simulate` of the bundled problem "
-        "files). *rel. diff.* is (ours − paper)/paper, ours being the simulated value where "
-        "there is one, else the closed form. "
-        f"{len(reproduction.claims)} claims; {len(over)} differ from the paper by more than "
-        "5 %, each with the reason we found in its note.",
-        "",
-        "Definitions the paper leaves open are stated in `tssopt/reproduce.py`: the strain of "
-        "a steady spin is taken on the local vertical; attitude peaks are of satellite 1; "
-        "the steady state is the second half of a run; a critical length or offset is where, "
-        f"coming down from the nominal design, the uncontrolled attitude first exceeds "
-        f"{ATTITUDE_BOUND_DEG:g} deg within {CRITICAL_HORIZON_ORBITS:g} orbit.",
-        "",
-        claims_table(reproduction.claims),
-        "",
-    ]
-    for name in figures:
-        lines += [f"![{name}]({name})", ""]
-    return "\n".join(lines)
