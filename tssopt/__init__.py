@@ -16,6 +16,7 @@ from tssopt.equilibrium import (
 from tssopt.inputs import Inputs
 from tssopt.laws import ConstantLength, SineLaw, TableLaw
 from tssopt.model import Layout, TetherArrayModel, build_model
+from tssopt.optimal import OcpSettings, OptimizationReport, optimize
 from tssopt.params import (
     PhysicalParameters,
     ReferenceScales,
@@ -39,7 +40,9 @@ __all__ = [
     "IntegratorOptions",
     "Layout",
     "NoTension",
+    "OcpSettings",
     "OffsetControl",
+    "OptimizationReport",
     "PhysicalParameters",
     "Problem",
     "ProblemError",
@@ -55,6 +58,7 @@ __all__ = [
     "default_attachments",
     "initial_state",
     "load_problem",
+    "optimize",
     "simulate",
     "steady_spin",
     "table1_physical",

@@ -129,7 +129,7 @@ def optimize(
     verified = time.perf_counter()
     collocation, optimal, verification = _replay(problem, manoeuvre, settings, result, grid)
     verified = time.perf_counter() - verified
-    window = result.duration if settings.free_duration else manoeuvre.horizon
+    window = result.window
     terms = {
         "optimal_collocation": dict(result.objective_terms),
         "optimal": trajectory_terms(
@@ -271,7 +271,7 @@ def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Tra
         status="success" if result.success else "failed",
         message=result.status,
     )
-    window = result.duration if settings.free_duration else manoeuvre.horizon
+    window = result.window
     replay_end = max(grid[-1], manoeuvre.theta_start + window)
     replay_theta = np.union1d(np.linspace(problem.theta_start, replay_end, grid.size), unique)
     optimal = simulate(

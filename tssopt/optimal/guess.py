@@ -201,13 +201,12 @@ def warm_guess(result: CollocationResult, manoeuvre, settings, mesh, reference_t
 
     The replay (CVODES through the compiled interval integrator,
     :func:`~tssopt.optimal.refinement.restarted_states` with ``chained``) is dynamically
-    consistent, so
-    only the discretisation error of the new mesh remains. Measured on Fig. 4, IPOPT
+    consistent, so only the discretisation error of the new mesh remains. Measured on Fig. 4, IPOPT
     iterations of rounds 2-5: 15, 27, 15, 16 (an IDAS replay: 15, 15, 14, 16; restarting
     each old interval from its collocation state, consistent only within intervals:
     15, 16, 25, 46). Fig. 5: 6 per round with any of the three.
     """
-    window = result.duration if settings.free_duration else manoeuvre.horizon
+    window = result.window
     theta = CollocationGrid.of(mesh, settings).theta(manoeuvre.theta_start, window)
     old = CollocationGrid.of(result.mesh, settings)
     k, fraction = old.locate((theta - manoeuvre.theta_start) / window)

@@ -38,6 +38,7 @@ class CollocationResult:
     build_time: float
     mesh: Mesh
     duration: float
+    window: float  # the window's length [rad]: the duration if free, else the horizon
     gains: dict
     theta: np.ndarray  # all points (interval starts and collocation points), sorted
     states: np.ndarray  # physical x at ``theta``
@@ -226,6 +227,7 @@ def _result(transcription, w_scaled, objective, stats, solve_time, build_time) -
         build_time=build_time,
         mesh=mesh,
         duration=duration,
+        window=window,
         gains=gains,
         theta=theta,
         states=states,

@@ -146,7 +146,7 @@ def restarted_states(
     intervals = np.asarray(intervals, dtype=int)
     fractions = np.asarray(fractions, dtype=float)
     first = np.arange(N) * (settings.degree + 1)
-    window = result.duration if settings.free_duration else manoeuvre.horizon
+    window = result.window
     widths = result.mesh.widths * window
     laws = result.profile_laws()
     if settings.free_profile:

@@ -44,9 +44,7 @@ def verify(
     difference = absolute / scale
     worst = np.unravel_index(np.argmax(difference), difference.shape)
     names = relative_state_names(layout)
-    window_end = manoeuvre.theta_start + (
-        result.duration if settings.free_duration else manoeuvre.horizon
-    )
+    window_end = manoeuvre.theta_start + result.window
     inside = optimal.theta <= window_end + 1e-9
     checks = {}
     for j in range(layout.n_tethers):
