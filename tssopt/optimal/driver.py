@@ -31,7 +31,7 @@ from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
 from tssopt.optimal.nlp import CollocationResult, solve_collocation
 from tssopt.optimal.refinement import interval_errors, refine_mesh
-from tssopt.optimal.settings import OcpSettings, OptimizationError
+from tssopt.optimal.settings import GUESSES, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
     minimum_jerk_effort,
     profile_effort,
@@ -114,7 +114,7 @@ def optimize(
     )
     reference = dict(baseline_terms, effort=minimum_jerk_effort(manoeuvre))
     mesh = initial_mesh(manoeuvre, settings, _spin_rates(baseline, manoeuvre))
-    source = guess if guess in ("sine", "smooth") else "file's"
+    source = guess if guess in GUESSES else "file's"
     log(f"initial guess: IDAS run of the {source} profile on {mesh.intervals} intervals")
     first, _ = initial_guess(guess, manoeuvre, settings, mesh, reference)
     warnings = []

@@ -20,6 +20,7 @@ from tssopt.schema import OptimizeSpec, ProblemError
 __all__ = [
     "ANGLES",
     "DEFAULT_GAIN_BOUNDS",
+    "GUESSES",
     "GAINS",
     "OBJECTIVE_TERMS",
     "OFFSET_GAINS",
