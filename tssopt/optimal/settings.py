@@ -20,8 +20,8 @@ from tssopt.schema import OptimizeSpec, ProblemError
 __all__ = [
     "ANGLES",
     "DEFAULT_GAIN_BOUNDS",
-    "GUESSES",
     "GAINS",
+    "GUESSES",
     "OBJECTIVE_TERMS",
     "OFFSET_GAINS",
     "TENSION_GAINS",
