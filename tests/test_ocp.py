@@ -26,6 +26,13 @@ def fig5():
 CONFIGURATIONS = {
     "profile, attitude and peak": {"weights": {"attitude": 1.0, "peak": 1.0}},
     "free gains": {"free_offset_gains": True, "free_tension_gains": True},
+    "mechanism and tether limits (with the start point)": {
+        "free_offset_gains": True,
+        "max_offset_stroke": 2e-3,
+        "max_offset_speed": 30.0,
+        "max_tension": 5e4,
+        "max_reel_power": 3e7,
+    },
     "free duration, every term": {
         "free_duration": True,
         "free_offset_gains": True,

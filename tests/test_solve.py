@@ -173,3 +173,40 @@ def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkey
         "interval-error check failed (CV_TOO_MUCH_WORK)" in warning
         for warning in summary["warnings"]
     )
+
+
+def test_ctrl_c_during_ipopt_stops_at_once_writes_the_last_iterate_and_exits_130(tmp_path):
+    """SIGINT while IPOPT iterates: no verification, the last iterate written and marked
+    interrupted, exit 130 (IPOPT's own output, line-buffered, says when it iterates)."""
+    import shutil
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    if shutil.which("stdbuf") is None:
+        pytest.skip("needs coreutils' stdbuf to see IPOPT's iterations as they come")
+    out = tmp_path / "out"
+    command = ["stdbuf", "-oL", sys.executable, "-m", "tssopt", "solve"]
+    command += [str(PROBLEMS / "retrieve3.yaml"), "-o", str(out)]
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    for line in process.stdout:  # IPOPT's iteration table, round 1
+        if line.startswith("   2 "):
+            break
+    process.send_signal(signal.SIGINT)
+    sent = time.perf_counter()
+    _, error = process.communicate(timeout=120)
+    assert process.returncode == 130, error
+    assert time.perf_counter() - sent < 30  # no verification, no further rounds
+    assert "interrupted during IPOPT" in error
+    summary = summary_of(out)
+    assert summary["status"] == "interrupted"
+    assert len(summary["ipopt"]["rounds"]) == 1
+    assert (out / "profile.csv").exists() and (out / "collocation.csv").exists()
+    assert not (out / "optimal.csv").exists()  # not re-simulated

@@ -28,6 +28,7 @@ from tssopt.simulate import Progress, simulate
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report Ctrl-C
 
 SIMULATE_FILES = ("trajectory.csv", "summary.json", "attitude.png", "tethers.png")
 
@@ -230,6 +231,8 @@ def _solve(arguments) -> int:
     for warning in report.warnings:
         print(f"warning: {warning}", file=stream)
     print(f"wrote {directory}/ in {time.perf_counter() - started:.1f} s", file=stream)
+    if report.status == "interrupted":
+        return EXIT_INTERRUPTED
     return EXIT_OK if report.status == "optimal" else EXIT_FAILED
 
 
@@ -288,7 +291,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     return EXIT_BAD_INPUT
 
 

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import ctypes
 import functools
+import io
 import os
 import shlex
 import shutil
@@ -30,6 +32,7 @@ __all__ = [
     "BoundedCache",
     "build_integrator",
     "cache_directory",
+    "captured_output",
     "compile_function",
     "error_line",
     "jit_options",
@@ -180,3 +183,37 @@ class BoundedCache:
 
     def clear(self) -> None:
         self._entries.clear()
+
+
+def _flush_c_streams() -> None:
+    """fflush(NULL): write out what C code (IPOPT, SUNDIALS) holds in stdio buffers."""
+    with contextlib.suppress(OSError, AttributeError):
+        ctypes.CDLL(None).fflush(None)
+
+
+@contextlib.contextmanager
+def captured_output(descriptor: int = 1, buffer: list | None = None):
+    """Collect what C code and Python write to a descriptor (1: stdout, 2: stderr).
+
+    CasADi's plugins write to the descriptor itself (IPOPT's option errors, SUNDIALS'
+    messages), Python code to ``sys.stdout``/``sys.stderr``: both are caught and, with
+    ``buffer``, appended to it as one string when the block ends.
+    """
+    stream = sys.stdout if descriptor == 1 else sys.stderr
+    redirect = contextlib.redirect_stdout if descriptor == 1 else contextlib.redirect_stderr
+    stream.flush()
+    _flush_c_streams()
+    saved = os.dup(descriptor)
+    python_side = io.StringIO()
+    with tempfile.TemporaryFile(mode="w+b") as sink:
+        os.dup2(sink.fileno(), descriptor)
+        try:
+            with redirect(python_side):
+                yield
+        finally:
+            _flush_c_streams()
+            os.dup2(saved, descriptor)
+            os.close(saved)
+            sink.seek(0)
+            if buffer is not None:
+                buffer.append(sink.read().decode(errors="replace") + python_side.getvalue())

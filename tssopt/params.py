@@ -456,6 +456,16 @@ class ReferenceScales:
         return self.mass * self.length * self.rate**2
 
     @property
+    def speed(self) -> float:
+        """L_ref Ω [m/s], the unit of a speed per unit of τ = Ω t (the offset mechanism's)."""
+        return self.length * self.rate
+
+    @property
+    def power(self) -> float:
+        """m2 L_ref² Ω³ [W]: tension times a speed (the reel's power)."""
+        return self.force * self.speed
+
+    @property
     def torque(self) -> float:
         """m2 L_ref² Ω² [N m]."""
         return self.inertia * self.rate**2

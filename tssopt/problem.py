@@ -314,6 +314,7 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
             orbits=spec.simulate.orbits,
             start_gains=control_gains(inputs),
             base=base,
+            scales=None if assumed else scales,
         )
     settings = spec.simulate
     options = IntegratorOptions(

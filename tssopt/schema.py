@@ -213,6 +213,15 @@ class ConstraintsSpec(_Spec):
     max_acceleration: Number | None = Field(default=None, gt=0)
     max_jerk: Number | None = Field(default=None, gt=0)
     max_attitude_deg: Number | None = Field(default=None, gt=0)
+    # The mechanism and the tether (docs/optimize.md): nondimensional, or in SI units.
+    max_offset_stroke: Number | None = Field(default=None, gt=0)
+    max_offset_stroke_m: Number | None = Field(default=None, gt=0)
+    max_offset_speed: Number | None = Field(default=None, gt=0)
+    max_offset_speed_m_s: Number | None = Field(default=None, gt=0)
+    max_tension: Number | None = Field(default=None, gt=0)
+    max_tension_N: Number | None = Field(default=None, gt=0)
+    max_reel_power: Number | None = Field(default=None, gt=0)
+    max_reel_power_W: Number | None = Field(default=None, gt=0)
 
 
 class BoundarySpec(_Spec):

@@ -27,14 +27,9 @@ that long runs show progress and a failure keeps what was computed before it.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import itertools
 import math
-import os
 import re
-import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -42,7 +37,13 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from tssopt.compiled import BoundedCache, build_integrator, error_line, jit_options
+from tssopt.compiled import (
+    BoundedCache,
+    build_integrator,
+    captured_output,
+    error_line,
+    jit_options,
+)
 from tssopt.inputs import Inputs
 from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
 from tssopt.params import TWO_PI, SystemParameters
@@ -250,24 +251,6 @@ class IntegratorFailure(RuntimeError):
         self.theta = theta
 
 
-@contextlib.contextmanager
-def _stderr_to(buffer: list):
-    """Collect SUNDIALS' messages: CasADi writes them to sys.stderr or to descriptor 2."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    python_side = io.StringIO()
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        os.dup2(sink.fileno(), 2)
-        try:
-            with contextlib.redirect_stderr(python_side):
-                yield
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            buffer.append(sink.read().decode(errors="replace") + python_side.getvalue())
-
-
 def _failure(error: Exception, messages: str, theta_start: float) -> IntegratorFailure:
     """Translate an integrator error and SUNDIALS' own message into cause and θ."""
     text = str(error)
@@ -330,7 +313,7 @@ class _Run:
         self.build_time += time.perf_counter() - started
         messages: list[str] = []
         try:
-            with _stderr_to(messages):
+            with captured_output(2, messages):
                 solution = integrator(x0=x_start, z0=z0, p=parameters)
         except RuntimeError as error:
             if "CalcIC" not in str(error):
@@ -344,7 +327,7 @@ class _Run:
             integrator = _integrator(self.model, self.inputs, grid, self.options, rates)
             self.build_time += time.perf_counter() - started
             try:
-                with _stderr_to(messages):
+                with captured_output(2, messages):
                     solution = integrator(x0=x_start, z0=z0, p=parameters)
             except RuntimeError as error_again:
                 self._count(integrator)

@@ -47,3 +47,36 @@ def taut_slack(strain, tension, settings: OcpSettings) -> tuple[np.ndarray, str,
     label, bound = taut_bound(settings)
     quantity = tension if label == "tension" else strain
     return quantity - bound, label, quantity
+
+
+# The mechanism's and the tether's limits: name -> (OcpSettings field, point output,
+# whether the output is the quantity squared, whether the limit bounds |quantity|).
+LIMITS = {
+    "offset_stroke": ("max_offset_stroke", "offset_stroke_sq", True, False),
+    "offset_speed": ("max_offset_speed", "offset_speed_sq", True, False),
+    "max_tension": ("max_tension", "tension", False, False),
+    "reel_power": ("max_reel_power", "reel_power", False, True),
+}
+
+
+LIMIT_LABELS = {
+    "offset_stroke": "offset stroke",
+    "offset_speed": "offset speed",
+    "max_tension": "tension",
+    "reel_power": "reel power",
+}
+
+
+def active_limits(settings: OcpSettings) -> list[tuple[str, str, float, bool, bool]]:
+    """(name, point output, limit, squared, two-sided) of every limit the settings give."""
+    active = []
+    for name, (field, output, squared, two_sided) in LIMITS.items():
+        limit = getattr(settings, field)
+        if limit is not None:
+            active.append((name, output, float(limit), squared, two_sided))
+    return active
+
+
+def actuator_quantity(values: np.ndarray, squared: bool) -> np.ndarray:
+    """|quantity| from a point output (the square root of a squared one)."""
+    return np.sqrt(np.maximum(values, 0.0)) if squared else np.abs(values)

@@ -29,10 +29,11 @@ from tssopt.compiled import error_line
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
-from tssopt.optimal.nlp import CollocationResult, solve_collocation
+from tssopt.optimal.nlp import CollocationResult, SolveInterrupted, solve_collocation
 from tssopt.optimal.refinement import interval_errors, refine_mesh
 from tssopt.optimal.settings import GUESSES, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
+    actuator_peaks,
     minimum_jerk_effort,
     profile_effort,
     sine_law_effort,
@@ -47,7 +48,7 @@ from tssopt.trajectory import Trajectory
 if TYPE_CHECKING:
     from tssopt.problem import Problem
 
-__all__ = ["OptimizationReport", "optimize"]
+__all__ = ["OptimizationReport", "gains_at_bounds", "optimize"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,6 +70,7 @@ class OptimizationReport:
     verification: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
     timing: dict = field(default_factory=dict)
+    baseline_actuators: dict = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -122,9 +124,28 @@ def optimize(
     if screen is not None:
         warnings.append(screen)
         log(f"warning: {screen}")
-    result, rounds = _solve_rounds(
+    result, rounds, interrupted = _solve_rounds(
         manoeuvre, settings, mesh, first, reference, warnings, verbose, log
     )
+    if interrupted:
+        log("interrupted: writing IPOPT's last iterate, not verified")
+        terms = {"optimal_collocation": dict(result.objective_terms), "baseline": baseline_terms}
+        return OptimizationReport(
+            status="interrupted",
+            message=f"interrupted during IPOPT (round {len(rounds)}, after "
+            f"{result.iterations} iterations): its last iterate, not an optimum, not verified",
+            settings=settings,
+            manoeuvre=manoeuvre,
+            result=result,
+            rounds=rounds,
+            collocation=_collocation_trajectory(problem, manoeuvre, result),
+            baseline=baseline,
+            terms=terms,
+            weighted={k: weighted_total(v, settings, reference) for k, v in terms.items()},
+            reference=reference,
+            warnings=warnings,
+            timing=_timing(started, rounds, 0.0),
+        )
     log("verification: re-simulating the optimum with IDAS")
     verified = time.perf_counter()
     collocation, optimal, verification = _replay(problem, manoeuvre, settings, result, grid)
@@ -138,6 +159,10 @@ def optimize(
         "baseline": baseline_terms,
     }
     weighted = {name: weighted_total(values, settings, reference) for name, values in terms.items()}
+    warnings += gains_at_bounds(result.gains, settings)
+    baseline_actuators = actuator_peaks(
+        baseline, manoeuvre, settings, manoeuvre.gains, manoeuvre.horizon
+    )
     status, message = _status(result, verification, weighted)
     return OptimizationReport(
         status=status,
@@ -154,15 +179,21 @@ def optimize(
         reference=reference,
         verification=verification,
         warnings=warnings,
-        timing={
-            "total_s": time.perf_counter() - started,
-            "ipopt_s": sum(r["solve_time_s"] for r in rounds),
-            "function_evaluations_s": sum(r["function_time_s"] for r in rounds),
-            "build_s": sum(r["build_time_s"] for r in rounds),
-            "interval_errors_s": sum(r["interval_error_time_s"] for r in rounds),
-            "verification_s": verified,
-        },
+        baseline_actuators=baseline_actuators,
+        timing=_timing(started, rounds, verified),
     )
+
+
+def _timing(started: float, rounds: list[dict], verification: float) -> dict:
+    """Where the solve's time went, in seconds."""
+    return {
+        "total_s": time.perf_counter() - started,
+        "ipopt_s": sum(r["solve_time_s"] for r in rounds),
+        "function_evaluations_s": sum(r["function_time_s"] for r in rounds),
+        "build_s": sum(r["build_time_s"] for r in rounds),
+        "interval_errors_s": sum(r["interval_error_time_s"] for r in rounds),
+        "verification_s": verification,
+    }
 
 
 def _comparison_grid(problem: Problem, manoeuvre: Manoeuvre) -> np.ndarray:
@@ -184,14 +215,23 @@ def _spin_rates(baseline: Trajectory, manoeuvre: Manoeuvre) -> tuple[np.ndarray,
 
 def _solve_rounds(
     manoeuvre, settings, mesh: Mesh, current: dict, reference, warnings, verbose, log
-) -> tuple[CollocationResult, list[dict]]:
-    """Solve, check every interval's error, refine and re-solve, up to the limits."""
+) -> tuple[CollocationResult, list[dict], bool]:
+    """Solve, check every interval's error, refine and re-solve, up to the limits.
+
+    Returns the last round's result, every round's record and whether the user
+    interrupted IPOPT (the result is then its last iterate).
+    """
     rounds = []
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
-        result, _, solver_warnings = solve_collocation(
-            manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
-        )
+        try:
+            result, _, solver_warnings = solve_collocation(
+                manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
+            )
+        except SolveInterrupted as interruption:
+            result = interruption.result
+            rounds.append(_round_record(result, np.full(mesh.intervals, np.nan), 0.0))
+            return result, rounds, True
         warnings += [w for w in solver_warnings if w not in warnings]
         checked = time.perf_counter()
         try:
@@ -232,7 +272,7 @@ def _solve_rounds(
                 f"mesh refinement stopped: replaying the optimum failed ({error_line(error)})",
             )
             break
-    return result, rounds
+    return result, rounds, False
 
 
 def _warn(warnings: list, log: Callable[[str], None], message: str) -> None:
@@ -262,15 +302,8 @@ def _round_record(result: CollocationResult, errors: np.ndarray, check_time: flo
 def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Trajectory, dict]:
     """(the collocation solution as a trajectory, its IDAS replay, their verification)."""
     optimal_inputs = manoeuvre.inputs(result.profile_laws(), result.gains)
-    unique, first = np.unique(result.theta, return_index=True)
-    collocation = sampled_trajectory(
-        problem.system,
-        unique,
-        result.states[first],
-        optimal_inputs,
-        status="success" if result.success else "failed",
-        message=result.status,
-    )
+    collocation = _collocation_trajectory(problem, manoeuvre, result)
+    unique = collocation.theta
     window = result.window
     replay_end = max(grid[-1], manoeuvre.theta_start + window)
     replay_theta = np.union1d(np.linspace(problem.theta_start, replay_end, grid.size), unique)
@@ -282,6 +315,19 @@ def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Tra
         options=problem.options,
     )
     return collocation, optimal, verify(result, collocation, optimal, manoeuvre, settings)
+
+
+def _collocation_trajectory(problem, manoeuvre, result: CollocationResult) -> Trajectory:
+    """The collocation solution at its distinct points, with the model's outputs there."""
+    unique, first = np.unique(result.theta, return_index=True)
+    return sampled_trajectory(
+        problem.system,
+        unique,
+        result.states[first],
+        manoeuvre.inputs(result.profile_laws(), result.gains),
+        status="success" if result.success else "failed",
+        message=result.status,
+    )
 
 
 def _status(result: CollocationResult, verification: dict, weighted: dict) -> tuple[str, str]:
@@ -299,6 +345,25 @@ def _status(result: CollocationResult, verification: dict, weighted: dict) -> tu
         f"IPOPT {result.status}; objective {weighted['optimal']:.4g} against the sine law's "
         f"{weighted['baseline']:.4g} (re-simulated)"
     )
+
+
+def gains_at_bounds(gains: dict, settings: OcpSettings) -> list[str]:
+    """A warning for every free gain that ended on a bound of ``optimize.gains``.
+
+    Such a gain is set by the number the user typed, not by the physics: state the
+    mechanism's limits (``optimize.constraints``) that make stiffer feedback costly.
+    """
+    warnings = []
+    for name in settings.free_gains:
+        value = gains[name]
+        for side, bound in zip(("lower", "upper"), settings.gain_bounds[name], strict=True):
+            if abs(value - bound) <= 1e-6 * max(1.0, abs(bound)):
+                warnings.append(
+                    f"gain {name} = {value:.6g} is at its {side} bound (optimize.gains.{name}): "
+                    "the bound sets it, not the design; state the mechanism's limits "
+                    "(optimize.constraints.max_offset_speed, max_offset_stroke) or other bounds"
+                )
+    return warnings
 
 
 def _failure_message(result: CollocationResult) -> str:

@@ -74,6 +74,8 @@ def make_guess(
     u = np.asarray(inputs_law(thetas, states[colloc].T, profile[colloc].T, gain_vector))
     p = manoeuvre.system.vector()
     accelerations = np.asarray(model.accelerations.map(colloc.size)(thetas, states[colloc].T, u, p))
+    u0 = point_input_function(manoeuvre)(theta[0], states[0], profile[0], gain_vector)
+    start_accelerations = np.asarray(model.accelerations(theta[0], states[0], u0, p)).ravel()
     forcing = np.asarray(model.forcing.map(colloc.size)(thetas, states[colloc].T, u, p))
     transform = relative_coordinates(layout)
     outputs = point_outputs(
@@ -93,6 +95,7 @@ def make_guess(
         "peak": max(peak, 1e-9),
         "y": relative,
         "z": accelerations,
+        "z0": start_accelerations,
         "profile": profile.T,
         "jerk": np.asarray(jerk, dtype=float).reshape(mesh.intervals, -1).T,
         "strain": outputs["strain"],

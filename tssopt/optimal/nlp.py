@@ -8,6 +8,9 @@ NLP points, the objective and its terms, and every path constraint's smallest sl
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import time
 from dataclasses import dataclass
 
@@ -16,15 +19,27 @@ import numpy as np
 
 from tssopt.laws import PiecewiseCubicLaw
 from tssopt.metrics import spin_threshold
-from tssopt.optimal.constraints import spin_slack, taut_slack
+from tssopt.optimal.constraints import (
+    LIMIT_LABELS,
+    active_limits,
+    actuator_quantity,
+    spin_slack,
+    taut_slack,
+)
 from tssopt.optimal.grid import Mesh
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.physics import point_outputs
-from tssopt.optimal.settings import OBJECTIVE_TERMS, OcpSettings
+from tssopt.optimal.settings import OBJECTIVE_TERMS, OcpSettings, ipopt_option
 from tssopt.optimal.transcription import Transcription
 from tssopt.params import TWO_PI
 
-__all__ = ["CollocationResult", "constraint_report", "ipopt_options", "solve_collocation"]
+__all__ = [
+    "CollocationResult",
+    "SolveInterrupted",
+    "constraint_report",
+    "ipopt_options",
+    "solve_collocation",
+]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,9 +147,8 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
         options["ipopt.mumps_scaling"] = 0
         options["ipopt.mumps_pivot_order"] = 2
     for key, value in requested.items():
-        if isinstance(value, bool):  # YAML reads yes/no as booleans; IPOPT wants strings
-            value = "yes" if value else "no"
-        options[key if key.startswith("ipopt.") else f"ipopt.{key}"] = value
+        name, value = ipopt_option(key, value)
+        options[name] = value
     return options, warnings
 
 
@@ -181,13 +195,14 @@ def solve_collocation(
     build_time = transcription.build_time + time.perf_counter() - started
     x0 = transcription.w0
     started = time.perf_counter()
-    solution = solver(
-        x0=x0,
-        lbx=transcription.lbw,
-        ubx=transcription.ubw,
-        lbg=transcription.lbg,
-        ubg=transcription.ubg,
-    )
+    with _interrupts() as interrupted:
+        solution = solver(
+            x0=x0,
+            lbx=transcription.lbw,
+            ubx=transcription.ubw,
+            lbg=transcription.lbg,
+            ubg=transcription.ubg,
+        )
     solve_time = time.perf_counter() - started
     stats = solver.stats()
     result = _result(
@@ -198,7 +213,41 @@ def solve_collocation(
         solve_time,
         build_time,
     )
+    if interrupted:
+        raise SolveInterrupted(result)
     return result, transcription, warnings
+
+
+class SolveInterrupted(KeyboardInterrupt):
+    """Ctrl-C during IPOPT; ``result`` is its last iterate (not an optimum)."""
+
+    def __init__(self, result: CollocationResult):
+        super().__init__("interrupted during IPOPT")
+        self.result = result
+
+
+@contextlib.contextmanager
+def _interrupts():
+    """Note a Ctrl-C during the block (IPOPT catches the KeyboardInterrupt itself).
+
+    CasADi stops IPOPT when the signal handler raises and reports
+    ``NonIpopt_Exception_Thrown``; the list yielded says it was the user. Outside the main
+    thread (no signal handler there) nothing is changed.
+    """
+    noted: list[bool] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield noted
+        return
+
+    def handler(signum, frame):
+        noted.append(True)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield noted
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _result(transcription, w_scaled, objective, stats, solve_time, build_time) -> CollocationResult:
@@ -282,5 +331,16 @@ def constraint_report(transcription, theta, states, values, gains) -> tuple[dict
             "message": f"tether {j + 1} cannot keep spinning: β' = {rate[j][k]:.3g} against "
             f"(1 + margin)·√3|cos β| = {required[k]:.3g} "
             f"at θ = {theta[colloc][k]:.4g} rad ({theta[colloc][k] / TWO_PI:.4g} orbits)",
+        }
+    for name, output, limit, squared, _ in active_limits(settings):
+        quantity = actuator_quantity(outputs[output], squared)
+        where, k = np.unravel_index(int(np.argmax(quantity)), quantity.shape)
+        margins[name] = float(limit - quantity[where, k])
+        worst[name] = {
+            "theta": float(theta[colloc][k]),
+            "value": float(quantity[where, k]),
+            "message": f"{LIMIT_LABELS[name]} {quantity[where, k]:.3g} exceeds its limit "
+            f"{limit:.3g} at θ = {theta[colloc][k]:.4g} rad ({theta[colloc][k] / TWO_PI:.4g} "
+            "orbits)",
         }
     return margins, worst

@@ -13,6 +13,7 @@ import numpy as np
 
 from tssopt.control import GAINS
 from tssopt.metrics import trajectory_metrics
+from tssopt.optimal.constraints import LIMIT_LABELS
 from tssopt.optimal.driver import OptimizationReport
 from tssopt.optimal.settings import OBJECTIVE_TERMS
 from tssopt.params import TWO_PI
@@ -24,10 +25,11 @@ __all__ = ["SOLVE_FILES", "metrics_side_by_side", "summary_of", "write_solution"
 
 
 def metrics_side_by_side(report: OptimizationReport) -> dict:
-    """trajectory_metrics of the optimum and of the baseline."""
+    """trajectory_metrics of the optimum (re-simulated) and of the baseline (None for a
+    run that is not there: an interrupted solve is not re-simulated)."""
     return {
-        "optimal": trajectory_metrics(report.optimal),
-        "baseline": trajectory_metrics(report.baseline),
+        label: trajectory_metrics(run) if run is not None else None
+        for label, run in (("optimal", report.optimal), ("baseline", report.baseline))
     }
 
 
@@ -54,6 +56,37 @@ def profile_columns(report: OptimizationReport) -> dict:
         columns[f"ddl0_{j}"] = acceleration
         columns[f"dddl0_{j}"] = jerk
     return columns
+
+
+_UNITS = {  # limit name -> (ReferenceScales unit, SI unit)
+    "offset_stroke": ("length", "m"),
+    "offset_speed": ("speed", "m/s"),
+    "max_tension": ("force", "N"),
+    "reel_power": ("power", "W"),
+}
+
+
+def actuator_summary(report: OptimizationReport, problem: Problem) -> dict:
+    """Peak stroke, speed, tension and reel power: optimum (collocation and re-simulated)
+    and sine law, with the limits and their margins, nondimensional and in SI units."""
+    summary = {
+        "units": "nondimensional (L_ref, L_ref Ω, m2 L_ref Ω², m2 L_ref² Ω³); *_si in SI",
+        "scales_assumed_table1": problem.scales_assumed,
+    }
+    compared = report.verification.get("actuators", {})
+    for name, (unit, si) in _UNITS.items():
+        factor = getattr(problem.scales, unit)
+        entry = dict(compared.get(name, {}))
+        entry["baseline"] = report.baseline_actuators.get(name, {}).get("peak")
+        limit = entry.get("limit")
+        if limit is not None and "resimulated" in entry:
+            entry["margin"] = limit - entry["resimulated"]
+        for key in ("collocation", "resimulated", "baseline", "limit", "margin"):
+            if entry.get(key) is not None:
+                entry[f"{key}_si"] = entry[key] * factor
+        entry["si_unit"] = si
+        summary[name] = entry
+    return summary
 
 
 def summary_of(report: OptimizationReport, problem: Problem) -> dict:
@@ -86,6 +119,7 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
         },
         "metrics": metrics_side_by_side(report),
         "verification": report.verification,
+        "actuators": actuator_summary(report, problem),
         "collocation_constraint_margins": result.constraint_margins,
         "mesh": {
             "intervals": result.mesh.intervals,
@@ -115,8 +149,15 @@ def write_solution(report: OptimizationReport, problem: Problem, directory: Path
             written.append(write_csv(directory / name, trajectory.columns()))
     summary = summary_of(report, problem)
     written.append(write_json(directory / "summary.json", summary))
-    labels = ["optimal (re-simulated)", "sine law"]
-    runs = [report.optimal, report.baseline]
+    shown = [
+        (run, label)
+        for run, label in (
+            (report.optimal, "optimal (re-simulated)"),
+            (report.baseline, "sine law"),
+        )
+        if run is not None
+    ]
+    runs, labels = [run for run, _ in shown], [label for _, label in shown]
     figures = {
         "attitude.png": plot_attitude(runs, labels, title=f"{problem.name}: attitude"),
         "tethers.png": plot_tethers(runs, labels, title=f"{problem.name}: tethers"),
@@ -129,6 +170,34 @@ def write_solution(report: OptimizationReport, problem: Problem, directory: Path
     (directory / "report.md").write_text(_report_markdown(report, problem, summary))
     written.append(directory / "report.md")
     return written
+
+
+def _actuator_lines(actuators: dict) -> list[str]:
+    """The actuators' table of report.md (SI units)."""
+    lines = [
+        "",
+        "## Mechanism and tether (peaks over the window, SI units"
+        + (", Table 1's scales assumed" if actuators["scales_assumed_table1"] else "")
+        + ")",
+        "",
+        "| quantity | optimal (collocation) | optimal (re-simulated) | re-sim / colloc. "
+        "| sine law | limit | margin |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def cell(entry, key):
+        value = entry.get(f"{key}_si")
+        return "—" if value is None else f"{value:.3g}"
+
+    for name, label in LIMIT_LABELS.items():
+        entry = actuators[name]
+        ratio = entry.get("ratio")
+        lines.append(
+            f"| {label} [{entry['si_unit']}] | {cell(entry, 'collocation')} | "
+            f"{cell(entry, 'resimulated')} | {'—' if ratio is None else f'{ratio:.3g}'} | "
+            f"{cell(entry, 'baseline')} | {cell(entry, 'limit')} | {cell(entry, 'margin')} |"
+        )
+    return lines
 
 
 def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict) -> str:
@@ -152,15 +221,19 @@ def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict
         lines.append(
             f"| {name} | {report.settings.weights.get(name, 0.0):g} | "
             f"{terms['optimal_collocation'].get(name, float('nan')):.4g} | "
-            f"{terms['optimal'][name]:.4g} | {terms['baseline'][name]:.4g} |"
+            f"{terms.get('optimal', {}).get(name, float('nan')):.4g} | "
+            f"{terms['baseline'][name]:.4g} |"
         )
     lines.append(
         f"| **weighted total** | | {report.weighted['optimal_collocation']:.4g} | "
-        f"{report.weighted['optimal']:.4g} | {report.weighted['baseline']:.4g} |"
+        f"{report.weighted.get('optimal', float('nan')):.4g} | "
+        f"{report.weighted['baseline']:.4g} |"
     )
     lines += ["", "## Peak attitude over the run [deg] (satellite 1, tether 1)", ""]
     lines += ["| | χ | φ | γ | η | min strain | min spin margin |", "|---|---|---|---|---|---|---|"]
     for label in ("optimal", "baseline"):
+        if metrics[label] is None:
+            continue
         satellite = metrics[label]["satellites"][0]["max_abs_deg"]
         tether = metrics[label]["tethers"][0]
         lines.append(
@@ -172,6 +245,7 @@ def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict
     lines += ["", "## Gains", "", "| gain | optimal | baseline |", "|---|---|---|"]
     for name in GAINS:
         lines.append(f"| {name} | {gains['optimal'][name]:.4g} | {gains['baseline'][name]:.4g} |")
+    lines += _actuator_lines(summary["actuators"])
     verification = report.verification
     lines += [
         "",

@@ -22,6 +22,7 @@ import numpy as np
 from tssopt.compiled import BoundedCache
 from tssopt.control import GAINS
 from tssopt.inputs import Inputs, feedback_parameters
+from tssopt.kinematics import orbital_rate
 from tssopt.laws import PointLength
 from tssopt.model import Layout
 from tssopt.optimal.constraints import spin_slack_squared
@@ -50,6 +51,9 @@ POINT_OUTPUTS = (
     "attitude",
     "offset_motion",
     "ydot",
+    "offset_stroke_sq",
+    "offset_speed_sq",
+    "reel_power",
 )
 
 
@@ -134,6 +138,38 @@ def _offset_coordinates(layout: Layout, u) -> ca.SX:
     )
 
 
+def _attachment_points(layout: Layout, u) -> list[ca.SX]:
+    """(a, b, c) of the near and the far end of every tether, in that order."""
+    return [
+        ca.vertcat(*[u[layout.input_index(j, f"{axis}_{end}")] for axis in "abc"])
+        for j in range(layout.n_tethers)
+        for end in ("near", "far")
+    ]
+
+
+def _actuators(manoeuvre: Manoeuvre, theta, x, y, ydot, u, tension) -> dict:
+    """The mechanism's and the reel's quantities at a point, per unit of τ = Ω t.
+
+    ``offset_stroke_sq``: |p - p_nominal|² of every attachment point (nominal (0, ±r̂, 0));
+    ``offset_speed_sq``: |dp/dτ|² = |dp/dθ|² ν²; ``reel_power``: T_j dl0_j/dτ, each tether.
+    """
+    layout = manoeuvre.layout
+    rate = orbital_rate(theta, manoeuvre.system.eccentricity)  # dθ/dτ
+    strokes, speeds = [], []
+    points = _attachment_points(layout, u)
+    for k, point in enumerate(points):
+        radius = manoeuvre.offset_radius[k // 2]
+        nominal = ca.DM([0.0, radius if k % 2 == 0 else -radius, 0.0])
+        strokes.append(ca.sumsqr(point - nominal))
+        speeds.append(ca.sumsqr(ca.jtimes(point, y, ydot)) * rate**2)
+    power = [tension[j] * u[layout.input_index(j, "dl0")] * rate for j in range(layout.n_tethers)]
+    return {
+        "offset_stroke_sq": ca.vertcat(*strokes),
+        "offset_speed_sq": ca.vertcat(*speeds),
+        "reel_power": ca.vertcat(*power),
+    }
+
+
 _POINT_FUNCTIONS = BoundedCache(32)
 
 
@@ -145,7 +181,8 @@ def point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
     ``residual`` M z - F; ``strain``, ``tension`` per tether; ``spin`` the squared spin
     slack (:func:`~tssopt.optimal.constraints.spin_slack_squared`) and ``rate`` β' per
     tether; ``attitude`` the weighted Σ angle²; ``offset_motion`` |d(a, c)/dθ|² of the
-    attachment points along the motion; ``ydot`` y'.
+    attachment points along the motion; ``ydot`` y'; and the actuators' quantities of
+    :func:`_actuators` (per attachment point, near and far end of each tether in turn).
     """
     key = (
         manoeuvre.system.vector().tobytes(),
@@ -191,6 +228,7 @@ def _build_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Fun
     velocity = ca.vertcat(x[nq:], z)
     ydot = ca.mtimes(ca.DM(transform), velocity)
     offset_rate = ca.jtimes(moving, y, ydot)
+    actuators = _actuators(manoeuvre, theta, x, y, ydot, u, tension_values)
     return ca.Function(
         "collocation_point",
         [theta, y, z, profile, gains],
@@ -203,6 +241,9 @@ def _build_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Fun
             attitude,
             ca.sumsqr(offset_rate),
             ydot,
+            actuators["offset_stroke_sq"],
+            actuators["offset_speed_sq"],
+            actuators["reel_power"],
         ],
         ["theta", "y", "z", "profile", "gains"],
         list(POINT_OUTPUTS),

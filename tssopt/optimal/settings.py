@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tssopt.control import GAINS, OFFSET_GAINS, TENSION_GAINS
+from tssopt.params import ReferenceScales
 from tssopt.schema import OptimizeSpec, ProblemError
 
 __all__ = [
@@ -60,7 +61,11 @@ class OcpSettings:
 
     Every field is documented in ``docs/optimize.md`` (the ``optimize:`` section of a
     problem file). Rates and accelerations are per radian of true anomaly; angles in
-    radians; ``horizon`` and ``duration_bounds`` in orbits.
+    radians; ``horizon`` and ``duration_bounds`` in orbits. The mechanism's and the
+    tether's limits are nondimensional (:class:`~tssopt.params.ReferenceScales`):
+    ``max_offset_stroke`` the largest displacement of an attachment point from its
+    nominal place [L_ref]; ``max_offset_speed`` its largest speed [L_ref Ω]; ``max_tension``
+    [m2 L_ref Ω²]; ``max_reel_power`` the largest |T dl0/dt| [m2 L_ref² Ω³].
 
     Raises
     ------
@@ -84,6 +89,10 @@ class OcpSettings:
     max_acceleration: float | None = None
     max_jerk: float | None = None
     max_attitude: float | None = None
+    max_offset_stroke: float | None = None
+    max_offset_speed: float | None = None
+    max_tension: float | None = None
+    max_reel_power: float | None = None
     initial_rate: float | str | None = "law"
     initial_acceleration: float | None = 0.0
     final_rate: float | None = 0.0
@@ -192,12 +201,41 @@ def _start_gain_problems(settings: OcpSettings, start_gains: Mapping[str, float]
     return problems
 
 
+# optimize.constraints key -> (OcpSettings field, its SI twin, the ReferenceScales unit).
+LIMIT_KEYS = {
+    "max_offset_stroke": ("max_offset_stroke_m", "length"),
+    "max_offset_speed": ("max_offset_speed_m_s", "speed"),
+    "max_tension": ("max_tension_N", "force"),
+    "max_reel_power": ("max_reel_power_W", "power"),
+}
+
+
+def _limits(constraints, scales: ReferenceScales | None, problems: list) -> dict:
+    """The mechanism's and the tether's limits, nondimensional, from either form of key."""
+    limits = {}
+    for key, (si_key, unit) in LIMIT_KEYS.items():
+        value, si_value = getattr(constraints, key), getattr(constraints, si_key)
+        if value is not None and si_value is not None:
+            problems.append(f"optimize.constraints: give {key} or {si_key}, not both")
+        elif si_value is not None:
+            if scales is None:
+                problems.append(
+                    f"optimize.constraints.{si_key}: SI units need the problem's physical "
+                    f"scales (system.physical or system.scales); or give {key} (nondimensional)"
+                )
+            else:
+                value = si_value / getattr(scales, unit)
+        limits[key] = value
+    return limits
+
+
 def settings_from_spec(
     spec: OptimizeSpec,
     *,
     orbits: float,
     start_gains: Mapping[str, float],
     base: Path | None = None,
+    scales: ReferenceScales | None = None,
 ) -> OcpSettings:
     """The :class:`OcpSettings` of a validated ``optimize:`` section.
 
@@ -212,6 +250,8 @@ def settings_from_spec(
         The problem's gains of eq. (17), where free gains start.
     base : Path, optional
         The problem file's folder, for a relative profile file in ``guess``.
+    scales : ReferenceScales, optional
+        The problem's units, for limits given in SI units (None: the file stated none).
 
     Raises
     ------
@@ -243,8 +283,11 @@ def settings_from_spec(
         problems.append(
             f"optimize.guess: {spec.guess!r} is neither sine, smooth nor a readable profile file"
         )
+    limits = _limits(constraints, scales, problems)
+    problems += solver_option_problems(spec.solver)
     try:
         settings = OcpSettings(
+            **limits,
             free_profile="profile" in free,
             free_offset_gains="offset_gains" in free,
             free_tension_gains="tension_gains" in free,
@@ -284,3 +327,50 @@ def settings_from_spec(
     if problems:
         raise ProblemError(problems)
     return settings
+
+
+# Keys of optimize.solver that tssopt reads itself; every other key is an IPOPT option.
+SOLVER_KEYS = ("linear_solver", "hsl_library", "expand", "exact_derivatives")
+
+
+def ipopt_option(key: str, value) -> tuple[str, object]:
+    """The CasADi name and value of IPOPT option ``key`` as a problem file gives it.
+
+    YAML reads yes/no as booleans, IPOPT wants the strings.
+    """
+    if isinstance(value, bool):
+        value = "yes" if value else "no"
+    return (key if key.startswith("ipopt.") else f"ipopt.{key}"), value
+
+
+def solver_option_problems(solver: Mapping[str, object]) -> list[str]:
+    """Every option of ``optimize.solver`` that IPOPT refuses, by key and reason.
+
+    Each is handed to IPOPT on a one-variable problem: an unknown name, a wrong type
+    (``max_iter: lots``) or a value outside its list is bad input, found before solving.
+    """
+    import casadi as ca
+
+    from tssopt.compiled import captured_output
+
+    problems = []
+    x = ca.SX.sym("x")
+    quiet = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False}
+    for key, value in solver.items():
+        if key in SOLVER_KEYS:
+            continue
+        name, value = ipopt_option(key, value)
+        try:
+            with captured_output():
+                check = ca.nlpsol(
+                    "option_check", "ipopt", {"x": x, "f": x**2}, {**quiet, name: value}
+                )
+                check(x0=0.0)
+        except RuntimeError as error:
+            reason = str(error).strip().splitlines()[-1]
+            if "type mismatch" in reason:
+                reason = "wrong type of value"
+            elif "Invalid options" in reason or "No such" in reason:
+                reason = "IPOPT refuses it (unknown option or value not allowed)"
+            problems.append(f"optimize.solver.{key}: {value!r}: {reason}")
+    return problems

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import simpson, trapezoid
 
+from tssopt.optimal.constraints import LIMITS, actuator_quantity
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.nlp import CollocationResult
 from tssopt.optimal.physics import (
@@ -23,6 +24,7 @@ from tssopt.params import TWO_PI
 from tssopt.trajectory import Trajectory
 
 __all__ = [
+    "actuator_peaks",
     "minimum_jerk_effort",
     "profile_effort",
     "sine_law_effort",
@@ -45,24 +47,8 @@ def trajectory_terms(
     end); ``effort`` (∫ jerk² dθ) is computed from the profile itself.
     """
     layout = trajectory.layout
-    end = manoeuvre.theta_start + window
-    inside = trajectory.theta <= end + 1e-9
-    theta = trajectory.theta[inside]
-    states = trajectory.states[inside]
-    profile = np.zeros((theta.size, 3 * layout.n_tethers))
-    for j in range(layout.n_tethers):
-        profile[:, 3 * j] = trajectory.input(f"l0_{j + 1}")[inside]
-        profile[:, 3 * j + 1] = trajectory.input(f"dl0_{j + 1}")[inside]
-    transform = relative_coordinates(layout)
-    relative = transform @ states.T
-    outputs = point_outputs(
-        manoeuvre,
-        settings,
-        theta,
-        relative,
-        trajectory.accelerations[inside].T,
-        profile.T,
-        gains,
+    theta, relative, profile, outputs = _window_outputs(
+        trajectory, manoeuvre, settings, gains, window
     )
     attitude = outputs["attitude"].ravel()
     motion = outputs["offset_motion"].ravel()
@@ -80,6 +66,50 @@ def trajectory_terms(
         "time": window / TWO_PI,
         "spin": float(final["spin"]),
     }
+
+
+def _window_outputs(trajectory, manoeuvre, settings, gains, window):
+    """(θ, y, profile, point outputs) of a run's samples in [θ_start, θ_start + window]."""
+    layout = trajectory.layout
+    inside = trajectory.theta <= manoeuvre.theta_start + window + 1e-9
+    theta = trajectory.theta[inside]
+    profile = np.zeros((theta.size, 3 * layout.n_tethers))
+    for j in range(layout.n_tethers):
+        profile[:, 3 * j] = trajectory.input(f"l0_{j + 1}")[inside]
+        profile[:, 3 * j + 1] = trajectory.input(f"dl0_{j + 1}")[inside]
+    relative = relative_coordinates(layout) @ trajectory.states[inside].T
+    outputs = point_outputs(
+        manoeuvre,
+        settings,
+        theta,
+        relative,
+        trajectory.accelerations[inside].T,
+        profile.T,
+        gains,
+    )
+    return theta, relative, profile, outputs
+
+
+def actuator_peaks(
+    trajectory: Trajectory, manoeuvre: Manoeuvre, settings: OcpSettings, gains, window: float
+) -> dict:
+    """Largest offset stroke and speed, tension and |reel power| of a run over the window.
+
+    Nondimensional (:class:`~tssopt.optimal.settings.OcpSettings` says the units), each
+    with the θ where it peaks and, for the offsets, which attachment point (``point`` k:
+    the near end of tether k // 2 + 1 for even k, its far end for odd k).
+    """
+    theta, _, _, outputs = _window_outputs(trajectory, manoeuvre, settings, gains, window)
+    peaks = {}
+    for name, (_, output, squared, _) in LIMITS.items():
+        quantity = actuator_quantity(outputs[output], squared)
+        where, k = np.unravel_index(int(np.argmax(quantity)), quantity.shape)
+        peaks[name] = {
+            "peak": float(quantity[where, k]),
+            "theta": float(theta[k]),
+            ("point" if name.startswith("offset") else "tether"): int(where),
+        }
+    return peaks
 
 
 def weighted_total(terms: dict, settings: OcpSettings, reference: dict) -> float:

@@ -26,7 +26,7 @@ import numpy as np
 from tssopt.compiled import BoundedCache, compile_function, error_line
 from tssopt.control import GAINS
 from tssopt.optimal.assembly import PointMap, sparse_matrix
-from tssopt.optimal.constraints import taut_bound
+from tssopt.optimal.constraints import active_limits, taut_bound
 from tssopt.optimal.grid import CollocationGrid, Mesh
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.physics import (
@@ -95,6 +95,7 @@ def _nlp_point_key(manoeuvre: Manoeuvre, settings: OcpSettings) -> tuple:
         settings.spin_margin,
         tuple(sorted(settings.attitude_weights.items())),
         settings.jit,
+        tuple(active_limits(settings)),
     )
 
 
@@ -168,6 +169,8 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
         "offset_motion": window * out["offset_motion"],
         "effort": window * ca.sumsqr(jerk),
     }
+    for name, output, limit, squared, _ in active_limits(settings):
+        blocks[name] = out[output] / (limit**2 if squared else limit)
     offsets, position = {}, 0
     for name, block in blocks.items():
         offsets[name] = position
@@ -263,6 +266,10 @@ class Transcription:
                 ("G", (len(self.free_gains),)),
                 ("T", (int(settings.free_duration),)),
                 ("S", (int(bool(settings.weights.get("peak", 0.0))),)),
+                # The accelerations at the window's start, where the mechanism's limits
+                # are imposed too (the state is the initial one; the offsets' speed there
+                # follows from the gains through the dynamics).
+                ("Z0", (nq if active_limits(settings) else 0,)),
             ]
         )
         self.w = ca.MX.sym("w", self.variables.size)
@@ -273,18 +280,27 @@ class Transcription:
         nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
         d = grid.degree
         ng, nT = len(self.free_gains), int(self.settings.free_duration)
-        n_c = grid.collocation_index.size
-        local = np.empty((self._nlp_point["v"], n_c), dtype=np.int64)
-        for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
-            column = k * (d + 1) + r
+        self.n_collocation = grid.collocation_index.size
+        start_point = bool(self.variables.slices["Z0"][1][0])
+        columns = []
+        for k, r in zip(grid.interval_of, grid.local_of, strict=True):
+            z_rows = [index("Z", i, k * d + r - 1) for i in range(nq)]
+            columns.append((k, k * (d + 1) + r, z_rows))
+        if start_point:
+            columns.append((0, 0, [index("Z0", i) for i in range(nq)]))
+        local = np.empty((self._nlp_point["v"], len(columns)), dtype=np.int64)
+        for p, (k, column, z_rows) in enumerate(columns):
             rows = [index("Y", i, column) for i in range(nx)]
-            rows += [index("Z", i, k * d + r - 1) for i in range(nq)]
+            rows += z_rows
             rows += [index("P", i, column) for i in range(3 * nt)]
             rows += [index("U", j, k) for j in range(nt)]
             rows += [self.variables.start("G") + g for g in range(ng)]
             rows += [self.variables.start("T")] if nT else []
             local[:, p] = rows
-        s_row = ca.DM(grid.places[grid.collocation_index]).T
+        places = grid.places[grid.collocation_index]
+        if start_point:
+            places = np.append(places, 0.0)
+        s_row = ca.DM(places).T
         scales = ca.DM(_scale_vector(self.nominal))
         self.points = PointMap(
             local=local,
@@ -391,15 +407,21 @@ class Transcription:
             groups.append(("taut", nt, bound / nominal[quantity], np.inf))
         if settings.spin_margin is not None:
             groups += [("spin", nt, 0.0, np.inf), ("rate", nt, 0.0, np.inf)]
+        for name, _, _, _, two_sided in active_limits(settings):
+            count = 2 * nt if name.startswith("offset") else nt
+            groups.append((name, count, -1.0 if two_sided else -np.inf, 1.0))
+        limits = {name for name, *_ in active_limits(settings)}
         self.groups = {}
         for name, count, low, high in groups:
+            # The dynamics and the limits hold at the start point too (if there is one).
+            points = n_c if name in limits or name == "residual" else self.n_collocation
             self.groups[name] = (self._row, count)
-            for p in range(n_c):
+            for p in range(points):
                 for i in range(count):
                     self._point_term(self._row, p * no + out[name] + i, 1.0)
                     self._row += 1
-            self._lower.append(np.full(count * n_c, low))
-            self._upper.append(np.full(count * n_c, high))
+            self._lower.append(np.full(count * points, low))
+            self._upper.append(np.full(count * points, high))
 
     # -- objective ---------------------------------------------------------------------
     def _add_objective(self, reference: dict) -> None:
@@ -422,7 +444,7 @@ class Transcription:
         c = np.zeros(no * n_c)
         for name in ("attitude", "offset_motion", "effort"):
             vector = np.zeros(no * n_c)
-            vector[np.arange(n_c) * no + out[name]] = quadrature_weight
+            vector[np.arange(self.n_collocation) * no + out[name]] = quadrature_weight
             term_c[name] = vector
             c += weight(name) * vector
         self._c = c
@@ -543,6 +565,8 @@ class Transcription:
             w[slices["T"][0]] = self.manoeuvre.duration
         if self.settings.weights.get("peak", 0.0):
             w[slices["S"][0]] = guess["peak"]
+        if slices["Z0"][1][0]:
+            w[slices["Z0"][0]] = z_nominal
         residual = np.maximum(guess["residual_scale"], 1e-12 * np.max(guess["residual_scale"]))
         return {
             "S": guess.get("peak", 1.0),
@@ -571,6 +595,8 @@ class Transcription:
         w[slices["G"][0]] = [gains[name] for name in self.free_gains]
         if self.settings.free_duration:
             w[slices["T"][0]] = guess.get("duration", self.manoeuvre.duration)
+        if slices["Z0"][1][0]:
+            w[slices["Z0"][0]] = guess["z0"]
         return w
 
     def unpack(self, w_scaled: np.ndarray) -> dict:

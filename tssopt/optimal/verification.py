@@ -13,11 +13,18 @@ import math
 import numpy as np
 
 from tssopt.metrics import spin_margin
-from tssopt.optimal.constraints import spin_slack, taut_bound, taut_slack
+from tssopt.optimal.constraints import (
+    LIMITS,
+    active_limits,
+    spin_slack,
+    taut_bound,
+    taut_slack,
+)
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.nlp import CollocationResult
 from tssopt.optimal.physics import relative_coordinates, relative_state_names
 from tssopt.optimal.settings import OcpSettings
+from tssopt.optimal.terms import actuator_peaks
 from tssopt.trajectory import Trajectory
 
 __all__ = ["verify"]
@@ -87,7 +94,18 @@ def verify(
             "tolerance": tolerance,
             "holds": bool(peak <= settings.max_attitude + tolerance),
         }
+    actuators = _actuator_comparison(result, collocation, optimal, manoeuvre, settings)
+    for name, _, limit, _, _ in active_limits(settings):
+        peak = actuators[name]["resimulated"]
+        tolerance = 1e-2 * limit
+        checks[name] = {
+            "min_slack": limit - peak,
+            "theta": actuators[name]["theta"],
+            "tolerance": tolerance,
+            "holds": bool(peak <= limit + tolerance),
+        }
     return {
+        "actuators": actuators,
         "max_state_difference": float(difference[worst]),
         "max_state_difference_absolute": float(absolute[worst]),
         "max_state_difference_state": names[worst[1]],
@@ -100,3 +118,24 @@ def verify(
         "constraints_hold": all(c["holds"] for c in checks.values()),
         "samples": int(inside.sum()),
     }
+
+
+def _actuator_comparison(result, collocation, optimal, manoeuvre, settings) -> dict:
+    """Each actuator's peak at the collocation points and in the re-simulation.
+
+    ``ratio`` re-simulated / collocation shows what the collocation did not resolve (a
+    fast closed-loop mode that the scheme damps and the replay shows).
+    """
+    collocated = actuator_peaks(collocation, manoeuvre, settings, result.gains, result.window)
+    replayed = actuator_peaks(optimal, manoeuvre, settings, result.gains, result.window)
+    comparison = {}
+    for name in LIMITS:
+        low, high = collocated[name]["peak"], replayed[name]["peak"]
+        comparison[name] = {
+            "collocation": low,
+            "resimulated": high,
+            "theta": replayed[name]["theta"],
+            "ratio": high / low if low > 0 else float("inf") if high > 0 else 1.0,
+            "limit": getattr(settings, LIMITS[name][0]),
+        }
+    return comparison
