@@ -95,3 +95,40 @@ def test_an_offset_speed_limit_sets_the_derivative_gains_and_holds_in_re_simulat
     # A gain left on its bound is said so.
     assert any("nu_alpha" in w and "upper bound" in w for w in summary["warnings"])
     assert "Mechanism and tether" in (out / "report.md").read_text()
+
+
+def test_a_replay_that_differs_from_the_collocation_is_not_plainly_optimal():
+    """The check that would have caught an offset motion of 8,181 in the replay against
+    0.53 in the collocation (issue 12): terms beyond 5 % of the weighted total, actuator
+    peaks beyond 10 %, each named in the status message."""
+    import dataclasses
+
+    from tssopt.optimal.driver import _status
+    from tssopt.optimal.settings import OcpSettings
+    from tssopt.optimal.verification import agreement
+
+    settings = OcpSettings(weights={"attitude": 1.0, "offset_motion": 1.0})
+    reference = {"attitude": 2.0, "offset_motion": 0.5}
+    terms = {
+        "optimal_collocation": {"attitude": 0.2, "offset_motion": 0.53 * 0.5 / 100},
+        "optimal": {"attitude": 0.2, "offset_motion": 8181 * 0.5 / 100},
+    }
+    peaks = {
+        "offset_speed": {"collocation": 4.0, "resimulated": 4.3},  # 7 %: agrees
+        "max_tension": {"collocation": 1.0e4, "resimulated": 1.2e4},  # 17 %: does not
+    }
+    rows = agreement(terms, settings, reference, peaks)
+    assert rows["term attitude"]["agrees"]
+    assert not rows["term offset_motion"]["agrees"]
+    assert rows["peak offset_speed"]["agrees"] and not rows["peak max_tension"]["agrees"]
+
+    @dataclasses.dataclass
+    class Succeeded:
+        success: bool = True
+        status: str = "Solve_Succeeded"
+
+    verification = {"constraints_hold": True, "agreement": rows, "agrees": False}
+    status, message = _status(Succeeded(), verification, {"optimal": 1.0, "baseline": 1.0})
+    assert status == "acceptable"
+    assert "term offset_motion" in message and "peak max_tension" in message
+    assert "offset_speed" not in message

@@ -40,7 +40,7 @@ from tssopt.optimal.terms import (
     trajectory_terms,
     weighted_total,
 )
-from tssopt.optimal.verification import verify
+from tssopt.optimal.verification import agreement, verify
 from tssopt.params import TWO_PI
 from tssopt.simulate import sampled_trajectory, simulate
 from tssopt.trajectory import Trajectory
@@ -163,6 +163,10 @@ def optimize(
     baseline_actuators = actuator_peaks(
         baseline, manoeuvre, settings, manoeuvre.gains, manoeuvre.horizon
     )
+    verification["agreement"] = agreement(
+        terms, settings, reference, verification.get("actuators", {})
+    )
+    verification["agrees"] = all(row["agrees"] for row in verification["agreement"].values())
     status, message = _status(result, verification, weighted)
     return OptimizationReport(
         status=status,
@@ -340,6 +344,16 @@ def _status(result: CollocationResult, verification: dict, weighted: dict) -> tu
         return "acceptable", (
             f"IPOPT {result.status}, but the re-simulation violates {', '.join(failing)} between "
             "collocation points"
+        )
+    if not verification["agrees"]:
+        differing = [
+            f"{name} ({row['collocation']:.3g} against {row['resimulated']:.3g} re-simulated)"
+            for name, row in verification["agreement"].items()
+            if not row["agrees"]
+        ]
+        return "acceptable", (
+            f"IPOPT {result.status}, but collocation and re-simulation differ: "
+            + "; ".join(differing)
         )
     return "optimal", (
         f"IPOPT {result.status}; objective {weighted['optimal']:.4g} against the sine law's "

@@ -257,7 +257,15 @@ def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict
         f"{verification.get('max_state_difference_theta', float('nan')):.4g} rad)",
         f"- constraints hold between the collocation points: "
         f"{verification.get('constraints_hold')} ({verification.get('samples')} samples)",
+        "- collocation and re-simulation agree on every weighted term (5 % of the total) and "
+        f"every actuator's peak (10 %): {verification.get('agrees')}",
     ]
+    for name, row in verification.get("agreement", {}).items():
+        if not row["agrees"]:
+            lines.append(
+                f"  - {name}: {row['collocation']:.4g} (collocation) against "
+                f"{row['resimulated']:.4g} (re-simulated): DIFFERS"
+            )
     for name, check in verification.get("constraints", {}).items():
         lines.append(
             f"  - {name}: smallest slack {check['min_slack']:.3g} (tolerance "

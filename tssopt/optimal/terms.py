@@ -29,6 +29,7 @@ __all__ = [
     "profile_effort",
     "sine_law_effort",
     "trajectory_terms",
+    "weighted_terms",
     "weighted_total",
 ]
 
@@ -112,13 +113,21 @@ def actuator_peaks(
     return peaks
 
 
-def weighted_total(terms: dict, settings: OcpSettings, reference: dict) -> float:
-    """Σ weight · term / reference over the weighted terms."""
-    total = 0.0
+def weighted_terms(terms: dict, settings: OcpSettings, reference: dict) -> dict:
+    """weight · term / reference of every weighted term (reference 1 where it is not > 0)."""
+    weighted = {}
     for name, weight in settings.weights.items():
         if weight:
             base = reference.get(name) or 1.0
-            total += weight * terms[name] / (base if base > 0 else 1.0)
+            weighted[name] = weight * terms[name] / (base if base > 0 else 1.0)
+    return weighted
+
+
+def weighted_total(terms: dict, settings: OcpSettings, reference: dict) -> float:
+    """Σ weight · term / reference over the weighted terms."""
+    total = 0.0
+    for value in weighted_terms(terms, settings, reference).values():
+        total += value
     return total
 
 

@@ -24,10 +24,17 @@ from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.nlp import CollocationResult
 from tssopt.optimal.physics import relative_coordinates, relative_state_names
 from tssopt.optimal.settings import OcpSettings
-from tssopt.optimal.terms import actuator_peaks
+from tssopt.optimal.terms import actuator_peaks, weighted_terms
 from tssopt.trajectory import Trajectory
 
-__all__ = ["verify"]
+__all__ = ["ACTUATOR_TOLERANCE", "TERM_TOLERANCE", "agreement", "verify"]
+
+TERM_TOLERANCE = 0.05
+"""Largest |re-simulated - collocation| of a weighted objective term, as a fraction of the
+collocation's weighted total."""
+
+ACTUATOR_TOLERANCE = 0.10
+"""Largest relative difference of an actuator's peak between re-simulation and collocation."""
 
 
 def verify(
@@ -139,3 +146,37 @@ def _actuator_comparison(result, collocation, optimal, manoeuvre, settings) -> d
             "limit": getattr(settings, LIMITS[name][0]),
         }
     return comparison
+
+
+def agreement(terms: dict, settings: OcpSettings, reference: dict, actuators: dict) -> dict:
+    """Every weighted objective term and every actuator's peak, collocation against replay.
+
+    A term agrees when its weighted values differ by at most :data:`TERM_TOLERANCE` of the
+    collocation's weighted total; an actuator when its peaks differ by at most
+    :data:`ACTUATOR_TOLERANCE` (relative). What does not agree is what the collocation did
+    not resolve: the optimum is then not reported as plainly optimal.
+    """
+    collocated = weighted_terms(terms["optimal_collocation"], settings, reference)
+    replayed = weighted_terms(terms["optimal"], settings, reference)
+    scale = max(abs(sum(collocated.values())), 1e-12)
+    rows = {}
+    for name, value in collocated.items():
+        difference = abs(replayed[name] - value)
+        rows[f"term {name}"] = {
+            "collocation": value,
+            "resimulated": replayed[name],
+            "difference": difference,
+            "tolerance": TERM_TOLERANCE * scale,
+            "agrees": bool(difference <= TERM_TOLERANCE * scale),
+        }
+    for name, entry in actuators.items():
+        low, high = entry["collocation"], entry["resimulated"]
+        difference = abs(high - low) / max(abs(low), abs(high), 1e-300)
+        rows[f"peak {name}"] = {
+            "collocation": low,
+            "resimulated": high,
+            "difference": difference,
+            "tolerance": ACTUATOR_TOLERANCE,
+            "agrees": bool(difference <= ACTUATOR_TOLERANCE),
+        }
+    return rows
