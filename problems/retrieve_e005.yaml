@@ -10,6 +10,7 @@ system:
   K1: -0.5
   K2: 0.3
   offset: 2.0
+  scales: {mass: 25.0, length: 4.47213595, rate: 0.0011}   # Table 1: m2, L_ref = sqrt(Ix/m2), Ω
 orbit: {e: 0.05}
 initial:
   spin_rate: 2.0
@@ -24,7 +25,17 @@ optimize:                     # tssopt solve (docs/optimize.md)
   free: [profile, offset_gains]
   objective: {attitude: 1.0, effort: 1.0e-2}   # each term relative to its reference
   attitude_weights: {chi: 1.0, phi: 1.0, gamma: 0.0, eta: 0.0}   # offsets torque pitch and roll only
-  constraints: {min_strain: 1.0e-6, spin_margin: 0.1}
+  constraints:
+    min_strain: 1.0e-6
+    spin_margin: 0.1
+    # The mechanism and the tether. The attachment point rides a small stage at the tip
+    # of each 9 m arm: a lead-screw stage of this size moves ~1 cm/s over ±0.1 m, and a
+    # 1 mm aramid or UHMWPE tether (break ~300 N) works at 100 N with a safety factor of
+    # 3. The speed limit binds at the first instant and sets mu_alpha and mu_phi; the
+    # stroke (9 mm used) and the tension (5.4 N) do not bind here.
+    max_offset_speed_m_s: 0.01
+    max_offset_stroke_m: 0.1
+    max_tension_N: 100.0
   mesh: {intervals: 100, degree: 3}
   refine: {tolerance: 1.0e-4, rounds: 4}
   guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)

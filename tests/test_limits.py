@@ -35,9 +35,7 @@ def test_limits_in_si_units_are_converted_with_the_problems_scales():
 
 def test_si_limits_without_physical_scales_and_both_forms_are_refused():
     with pytest.raises(ProblemError, match=r"max_offset_speed_m_s: SI units need"):
-        load_problem(
-            PROBLEMS / "retrieve_e005.yaml", ["optimize.constraints.max_offset_speed_m_s=0.01"]
-        )
+        load_problem(PROBLEMS / "fig5.yaml", ["optimize.constraints.max_offset_speed_m_s=0.01"])
     with pytest.raises(ProblemError, match=r"give max_tension or max_tension_N, not both"):
         load_problem(
             PROBLEMS / "fig3-physical.yaml",
@@ -74,7 +72,11 @@ def test_an_offset_speed_limit_sets_the_derivative_gains_and_holds_in_re_simulat
     and in the IDAS replay, and moves μα and μφ off their upper bounds."""
     out = tmp_path / "out"
     limit = 5.0
-    overrides = [*COARSE, f"optimize.constraints.max_offset_speed={limit}"]
+    overrides = [
+        *COARSE,
+        "optimize.constraints.max_offset_speed_m_s=null",  # the file's 1 cm/s
+        f"optimize.constraints.max_offset_speed={limit}",
+    ]
     arguments = [f"--set={o}" for o in overrides]
     assert (
         main(["solve", str(PROBLEMS / "retrieve_e005.yaml"), "-o", str(out), "-q", *arguments]) == 0
