@@ -147,3 +147,12 @@ def test_physical_form_gives_the_nondimensional_trajectory(tmp_path):
     for name in ("chi_1", "phi_1", "gamma_2", "l_1", "dbeta_1", "eta_1", "strain_1"):
         scale = max(np.max(np.abs(nondimensional[name])), 1e-6)
         assert np.max(np.abs(physical[name] - nondimensional[name])) < 1e-6 * scale, name
+
+
+def test_no_plots_writes_the_data_without_the_pngs(tmp_path):
+    out = tmp_path / "out"
+    assert (
+        run(PROBLEMS / "fig5.yaml", "-o", out, "-q", "--no-plots", "--set", "simulate.orbits=0.01")
+        == 0
+    )
+    assert {p.name for p in out.iterdir()} == {"trajectory.csv", "summary.json"}

@@ -1,4 +1,4 @@
-"""The ``tssopt`` command line: ``tssopt simulate PROBLEM.yaml -o OUTDIR``.
+"""The ``tssopt`` command line: ``simulate``, ``solve``, ``reproduce`` and ``sweep``.
 
 Exit status: 0 on success, 1 when the integrator failed (what was computed is still
 written), 2 for bad input (nothing is written).
@@ -56,6 +56,9 @@ def _add_problem_arguments(command, problem_help: str, example: str) -> None:
         "--force", action="store_true", help="write into OUTDIR even if it holds earlier results"
     )
     command.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    command.add_argument(
+        "--no-plots", dest="plots", action="store_false", help="write the data, not the PNGs"
+    )
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -101,6 +104,34 @@ def _parser() -> argparse.ArgumentParser:
     )
     paper.add_argument("--force", action="store_true", help="overwrite an earlier report")
     paper.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+    sweep = commands.add_parser(
+        "sweep",
+        help="run a problem over a grid and/or random samples, on Dask",
+        description="Run SWEEP.yaml's points (simulate, solve or replay a design) on a "
+        "dask.distributed cluster; write results.csv/parquet, plots and report.md. A sweep "
+        "run again into the same OUTDIR skips its finished points (docs/sweep.md).",
+    )
+    sweep.add_argument("sweep", type=Path, help="sweep file (YAML)")
+    sweep.add_argument(
+        "-o", "--output", type=Path, default=None, help="output directory (default: out/NAME)"
+    )
+    sweep.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="a running dask scheduler, e.g. tcp://host:8786 (default: a local cluster)",
+    )
+    sweep.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core)",
+    )
+    sweep.add_argument(
+        "--force", action="store_true", help="run every point again, even finished ones"
+    )
+    sweep.add_argument("-q", "--quiet", action="store_true", help="no progress output")
     return parser
 
 
@@ -189,7 +220,8 @@ def _simulate(arguments) -> int:
         "metrics": trajectory_metrics(trajectory),
     }
     write_json(directory / "summary.json", summary)
-    plot_trajectory(trajectory, directory, title=problem.name)
+    if arguments.plots:
+        plot_trajectory(trajectory, directory, title=problem.name)
     if not trajectory.success:
         print(f"failed: {trajectory.message}", file=sys.stderr)
         print(f"wrote what was computed to {directory}/", file=sys.stderr)
@@ -225,7 +257,7 @@ def _solve(arguments) -> int:
         raise _BadInput([f"{arguments.problem}: {error}"]) from None
     except EquilibriumError as error:
         raise _BadInput([f"{arguments.problem}: initial.spin_rate: {error}"]) from None
-    write_solution(report, problem, directory)
+    write_solution(report, problem, directory, plots=arguments.plots)
     stream = sys.stdout if report.status == "optimal" else sys.stderr
     print(f"{report.status}: {report.message}", file=stream)
     for warning in report.warnings:
@@ -275,6 +307,63 @@ def _reproduce(arguments) -> int:
     return EXIT_OK
 
 
+def _sweep(arguments) -> int:
+    from tssopt.sweep import SweepClash, load_sweep, run_sweep, table_columns, write_outputs
+    from tssopt.sweep.runner import print_progress
+
+    if arguments.workers is not None and arguments.workers < 1:
+        raise _BadInput([f"--workers {arguments.workers}: expected a number of processes >= 1"])
+    if arguments.workers is not None and arguments.scheduler is not None:
+        raise _BadInput(["--workers: only for the local cluster, not with --scheduler"])
+    started = time.perf_counter()
+
+    def log(message: str) -> None:
+        if not arguments.quiet:
+            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+
+    try:
+        sweep = load_sweep(arguments.sweep)
+    except ProblemError as error:
+        raise _BadInput([f"{arguments.sweep}: {line}" for line in error.problems]) from None
+    directory = arguments.output if arguments.output is not None else Path("out") / sweep.name
+    log(
+        f"tssopt sweep {sweep.name}: {len(sweep.points)} points of {sweep.command} "
+        f"on {sweep.base.name}"
+    )
+    try:
+        outcome = run_sweep(
+            sweep,
+            directory,
+            scheduler=arguments.scheduler,
+            workers=arguments.workers,
+            force=arguments.force,
+            progress=print_progress(arguments.quiet),
+            log=log,
+        )
+    except SweepClash as error:
+        raise _BadInput([str(error)]) from None
+    except OSError as error:
+        if arguments.scheduler is None:
+            raise
+        raise _BadInput([f"--scheduler {arguments.scheduler}: cannot connect ({error})"]) from None
+    if not arguments.quiet and sys.stderr.isatty():
+        print(file=sys.stderr)
+    write_outputs(sweep, outcome, directory, table_columns(sweep))
+    print(
+        f"sweep {outcome.status}: {len(outcome.rows)} of {len(sweep.points)} points "
+        f"({outcome.ran} run now, {outcome.skipped} kept, {outcome.failed} failed) in "
+        f"{outcome.wall_s:.1f} s; wrote {directory}/report.md"
+    )
+    if outcome.status == "interrupted":
+        print(
+            "interrupted: the finished points are kept; run the same command to resume",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    everything_failed = outcome.rows and outcome.failed == len(outcome.rows)
+    return EXIT_FAILED if everything_failed or outcome.design_errors else EXIT_OK
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``tssopt`` console script."""
     arguments = _parser().parse_args(argv)
@@ -285,6 +374,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _reproduce(arguments)
         if arguments.command == "solve":
             return _solve(arguments)
+        if arguments.command == "sweep":
+            return _sweep(arguments)
     except _BadInput as error:
         for line in error.lines:
             print(f"error: {line}", file=sys.stderr)

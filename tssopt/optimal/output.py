@@ -133,8 +133,11 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
     }
 
 
-def write_solution(report: OptimizationReport, problem: Problem, directory: Path) -> list[Path]:
-    """Write every file of ``tssopt solve`` into ``directory``."""
+def write_solution(
+    report: OptimizationReport, problem: Problem, directory: Path, *, plots: bool = True
+) -> list[Path]:
+    """Write every file of ``tssopt solve`` into ``directory`` (``plots=False``: no PNGs,
+    as in a sweep's points)."""
     from tssopt.plotting import plot_attitude, plot_profiles, plot_tethers, plt
     from tssopt.results import write_csv, write_json
 
@@ -159,15 +162,17 @@ def write_solution(report: OptimizationReport, problem: Problem, directory: Path
     ]
     runs, labels = [run for run, _ in shown], [label for _, label in shown]
     figures = {
-        "attitude.png": plot_attitude(runs, labels, title=f"{problem.name}: attitude"),
-        "tethers.png": plot_tethers(runs, labels, title=f"{problem.name}: tethers"),
-        "profile.png": plot_profiles(report, title=f"{problem.name}: length profiles"),
+        "attitude.png": lambda: plot_attitude(runs, labels, title=f"{problem.name}: attitude"),
+        "tethers.png": lambda: plot_tethers(runs, labels, title=f"{problem.name}: tethers"),
+        "profile.png": lambda: plot_profiles(report, title=f"{problem.name}: length profiles"),
     }
-    for name, figure in figures.items():
+    for name, draw in figures.items() if plots else ():
+        figure = draw()
         figure.savefig(directory / name, dpi=110)
         plt.close(figure)
         written.append(directory / name)
-    (directory / "report.md").write_text(_report_markdown(report, problem, summary))
+    markdown = _report_markdown(report, problem, summary, plots=plots)
+    (directory / "report.md").write_text(markdown)
     written.append(directory / "report.md")
     return written
 
@@ -200,7 +205,9 @@ def _actuator_lines(actuators: dict) -> list[str]:
     return lines
 
 
-def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict) -> str:
+def _report_markdown(
+    report: OptimizationReport, problem: Problem, summary: dict, *, plots: bool = True
+) -> str:
     metrics = summary["metrics"]
     terms = report.terms
     lines = [
@@ -278,6 +285,7 @@ def _report_markdown(report: OptimizationReport, problem: Problem, summary: dict
             f"{entry['iterations']} iterations ({entry['solve_time_s']:.1f} s), largest "
             f"interval error {entry['max_interval_error']:.2e}"
         )
-    lines += ["", "![profile](profile.png)", "", "![tethers](tethers.png)", ""]
-    lines += ["![attitude](attitude.png)", ""]
+    if plots:
+        lines += ["", "![profile](profile.png)", "", "![tethers](tethers.png)", ""]
+        lines += ["![attitude](attitude.png)", ""]
     return "\n".join(lines)
