@@ -210,3 +210,54 @@ def test_ctrl_c_during_ipopt_stops_at_once_writes_the_last_iterate_and_exits_130
     assert len(summary["ipopt"]["rounds"]) == 1
     assert (out / "profile.csv").exists() and (out / "collocation.csv").exists()
     assert not (out / "optimal.csv").exists()  # not re-simulated
+
+
+def test_an_ipopt_failure_is_retried_once_with_the_other_regularisation(tmp_path):
+    # Three iterations cannot converge: the round fails, the fallback (perturb_always_cd
+    # flipped) runs once, also fails, and the report says what was tried and counts both.
+    out = tmp_path / "out"
+    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0", "optimize.solver.max_iter=3"]
+    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    assert code == 1
+    summary = summary_of(out)
+    (record,) = summary["ipopt"]["rounds"]
+    assert record["fallback"] == {
+        "first_status": "Maximum_Iterations_Exceeded",
+        "first_iterations": 3,
+    }
+    assert record["iterations"] == 6 and summary["ipopt"]["iterations"] == 6
+    assert any(
+        "fallback (IPOPT again with perturb_always_cd = no)" in w for w in summary["warnings"]
+    )
+
+
+def test_the_fallback_settings_flip_the_regularisation():
+    from tssopt.optimal.nlp import fallback_settings, ipopt_options
+
+    settings = load_problem(PROBLEMS / "retrieve_e005.yaml").optimize
+    assert ipopt_options(settings, False)[0]["ipopt.perturb_always_cd"] == "yes"
+    changed, description = fallback_settings(settings)
+    assert ipopt_options(changed, False)[0]["ipopt.perturb_always_cd"] == "no"
+    assert fallback_settings(changed)[0].ipopt["perturb_always_cd"] == "yes"
+    assert "perturb_always_cd = no" in description
+
+
+@pytest.mark.slow
+def test_the_fallback_rescues_a_minimum_time_deployment_ipopt_cannot_start(tmp_path):
+    # Measured: deploy_min_time at |l0'| <= 3500 from β0' = 350 wanders (inf_du ~1e10) with
+    # the default regularisation; without it the round converges in 83 iterations.
+    out = tmp_path / "out"
+    sets = [
+        "optimize.constraints.max_rate=3500",
+        "initial.spin_rate=350",
+        "optimize.refine.rounds=0",
+        "optimize.solver.max_wall_time=40",
+    ]
+    code = solve(PROBLEMS / "deploy_min_time.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    summary = summary_of(out)
+    (record,) = summary["ipopt"]["rounds"]
+    assert record["fallback"]["first_status"] == "Maximum_WallTime_Exceeded"
+    assert record["status"] == "Solve_Succeeded"
+    assert code == 0 and summary["verification"]["constraints_hold"]
+    # As fast as the neighbouring limits' optimum (0.0936 orbit at β0' = 280 and 450).
+    assert summary["duration_orbits"]["optimal"] == pytest.approx(0.0937, abs=5e-4)

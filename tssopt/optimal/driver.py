@@ -29,8 +29,14 @@ from tssopt.compiled import error_line
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
-from tssopt.optimal.nlp import CollocationResult, SolveInterrupted, solve_collocation
+from tssopt.optimal.nlp import (
+    CollocationResult,
+    SolveInterrupted,
+    fallback_settings,
+    solve_collocation,
+)
 from tssopt.optimal.refinement import interval_errors, refine_mesh
+from tssopt.optimal.screens import initial_state_refusals, reel_refusals
 from tssopt.optimal.settings import GUESSES, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
     actuator_peaks,
@@ -96,6 +102,7 @@ def optimize(
         raise OptimizationError("optimize: the problem file has no optimize section")
     guess = guess if guess is not None else settings.guess
     manoeuvre = manoeuvre_of(problem, settings)
+    _refuse(reel_refusals(manoeuvre, settings))
     grid = _comparison_grid(problem, manoeuvre)
     samples = np.union1d(grid, [manoeuvre.theta_start + manoeuvre.horizon])
     log(f"baseline: sine law with the problem's gains, {samples.size} samples")
@@ -114,6 +121,7 @@ def optimize(
         manoeuvre.horizon,
         sine_law_effort(manoeuvre),
     )
+    _refuse(initial_state_refusals(baseline, manoeuvre, settings, problem.scales.force))
     reference = dict(baseline_terms, effort=minimum_jerk_effort(manoeuvre))
     mesh = initial_mesh(manoeuvre, settings, _spin_rates(baseline, manoeuvre))
     source = guess if guess in GUESSES else "file's"
@@ -200,6 +208,12 @@ def _timing(started: float, rounds: list[dict], verification: float) -> dict:
     }
 
 
+def _refuse(refusals: list[str]) -> None:
+    """What physics rules out is refused before the solve (tssopt solve: exit 2)."""
+    if refusals:
+        raise OptimizationError("infeasible before any solve: " + "; ".join(refusals))
+
+
 def _comparison_grid(problem: Problem, manoeuvre: Manoeuvre) -> np.ndarray:
     """Even θ over the problem's run (at least the window), at least 200 per orbit."""
     horizon_end = max(problem.theta()[-1], manoeuvre.theta_start + manoeuvre.horizon)
@@ -226,12 +240,31 @@ def _solve_rounds(
     interrupted IPOPT (the result is then its last iterate).
     """
     rounds = []
+    fallback_used = False
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
         try:
             result, _, solver_warnings = solve_collocation(
                 manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
             )
+            failed_attempt = None
+            if not result.success and not fallback_used and result.status not in NO_FALLBACK:
+                # Once per solve: the same round again with the other KKT regularisation.
+                fallback_used = True
+                settings, description = fallback_settings(settings)
+                failed_attempt = result
+                log(
+                    f"  IPOPT {result.status} after {result.iterations} iterations "
+                    f"({result.solve_time:.1f} s); fallback: {description}"
+                )
+                result, _, solver_warnings = solve_collocation(
+                    manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
+                )
+                warnings.append(
+                    f"round {round_number + 1}: IPOPT {failed_attempt.status} after "
+                    f"{failed_attempt.iterations} iterations; the fallback ({description}) "
+                    f"ended {result.status} after {result.iterations} more"
+                )
         except SolveInterrupted as interruption:
             result = interruption.result
             rounds.append(_round_record(result, np.full(mesh.intervals, np.nan), 0.0))
@@ -247,7 +280,7 @@ def _solve_rounds(
                 log,
                 f"mesh refinement stopped: the interval-error check failed ({error_line(error)})",
             )
-        rounds.append(_round_record(result, errors, time.perf_counter() - checked))
+        rounds.append(_round_record(result, errors, time.perf_counter() - checked, failed_attempt))
         log(
             f"  IPOPT {result.status} after {result.iterations} iterations "
             f"({result.solve_time:.1f} s); largest interval error {errors.max():.2e}"
@@ -279,17 +312,32 @@ def _solve_rounds(
     return result, rounds, False
 
 
+# IPOPT's verdict that the constraints cannot hold: retrying the same NLP will not help.
+NO_FALLBACK = ("Infeasible_Problem_Detected", "User_Requested_Stop")
+
+
 def _warn(warnings: list, log: Callable[[str], None], message: str) -> None:
     warnings.append(message)
     log(f"warning: {message}")
 
 
-def _round_record(result: CollocationResult, errors: np.ndarray, check_time: float) -> dict:
+def _round_record(
+    result: CollocationResult,
+    errors: np.ndarray,
+    check_time: float,
+    failed_attempt: CollocationResult | None = None,
+) -> dict:
+    """One round's figures; a round that needed the fallback counts both attempts'
+    iterations and time, and says what failed first."""
+    before = failed_attempt
     return {
         "intervals": result.mesh.intervals,
         "status": result.status,
-        "iterations": result.iterations,
-        "solve_time_s": result.solve_time,
+        "iterations": result.iterations + (before.iterations if before else 0),
+        "solve_time_s": result.solve_time + (before.solve_time if before else 0.0),
+        "fallback": None
+        if before is None
+        else {"first_status": before.status, "first_iterations": before.iterations},
         # IPOPT's own split: NLP function and derivative evaluations; the rest of
         # solve_time_s is IPOPT itself, mostly the KKT factorisations.
         "function_time_s": sum(

@@ -9,6 +9,7 @@ NLP points, the objective and its terms, and every path constraint's smallest sl
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import signal
 import threading
 import time
@@ -37,6 +38,7 @@ __all__ = [
     "CollocationResult",
     "SolveInterrupted",
     "constraint_report",
+    "fallback_settings",
     "ipopt_options",
     "solve_collocation",
 ]
@@ -153,6 +155,21 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
 
 
 _WARM_START_OPTIONS = {"ipopt.mu_init": 1e-5}
+
+
+def fallback_settings(settings: OcpSettings) -> tuple[OcpSettings, str]:
+    """The settings of the one retry after an IPOPT failure, and what they change.
+
+    The other KKT regularisation: ``perturb_always_cd`` (on by default, measured to take
+    Fig. 5 from 253 iterations to 23) can also trap IPOPT. Measured on minimum-time
+    deployments that failed with it (deploy_min_time.yaml at |l0'| <= 3500, β0' = 350:
+    inf_du 1e10 and still wandering after 120 s), without it the same round converged in
+    83 iterations, 25 s.
+    """
+    current = str(settings.ipopt.get("perturb_always_cd", "yes"))
+    other = "no" if current == "yes" else "yes"
+    changed = dataclasses.replace(settings, ipopt={**settings.ipopt, "perturb_always_cd": other})
+    return changed, f"IPOPT again with perturb_always_cd = {other}"
 
 
 def _library_loads(path) -> bool:

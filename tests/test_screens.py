@@ -1,0 +1,89 @@
+"""Screens of tssopt solve: what physics rules out is refused before any solve (exit 2)."""
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tssopt.cli import main
+from tssopt.optimal.screens import minimum_reel_time
+
+PROBLEMS = Path(__file__).parent.parent / "problems"
+
+
+def test_minimum_reel_time_closed_forms():
+    assert minimum_reel_time(1800.0, 5000.0, None, at_rest=True) == pytest.approx(0.36)
+    assert minimum_reel_time(-1800.0, 5000.0, None, at_rest=False) == pytest.approx(0.36)
+    # Rest to rest under |a| <= A only: accelerate half-way, brake the rest: 2 sqrt(Δ/A).
+    assert minimum_reel_time(1800.0, None, 1e5, at_rest=True) == pytest.approx(2 * math.sqrt(0.018))
+    # Both limits, the rate reached (Δ >= v²/A): Δ/v + v/A.
+    assert minimum_reel_time(1800.0, 5000.0, 1e5, at_rest=True) == pytest.approx(0.36 + 0.05)
+    # Both, the rate not reached: the triangle again.
+    assert minimum_reel_time(100.0, 5000.0, 1e5, at_rest=True) == pytest.approx(2 * math.sqrt(1e-3))
+    assert minimum_reel_time(0.0, 5000.0, 1e5, at_rest=True) == 0.0
+
+
+def test_the_bang_coast_bang_profile_makes_it_in_the_minimum_time():
+    # The bound is reached: accelerate at A to v, coast, brake at A; integrate it.
+    change, rate, acceleration = 1800.0, 5000.0, 1e5
+    total = minimum_reel_time(change, rate, acceleration, at_rest=True)
+    theta = np.linspace(0.0, total, 200001)
+    speed = np.minimum.reduce(
+        [acceleration * theta, np.full_like(theta, rate), acceleration * (total - theta)]
+    )
+    covered = np.sum(0.5 * (speed[1:] + speed[:-1]) * np.diff(theta))
+    assert covered == pytest.approx(change, rel=1e-6)
+    assert speed.max() <= rate * (1 + 1e-12)
+
+
+def refused(capsys, tmp_path, path, *overrides):
+    """Exit code, stderr and wall time of tssopt solve; a refusal writes nothing."""
+    started = time.perf_counter()
+    arguments = [item for o in overrides for item in ("--set", o)]
+    out = tmp_path / "out"
+    code = main(["solve", str(path), "-o", str(out), "-q", *arguments])
+    assert code != 2 or not out.exists()
+    return code, capsys.readouterr().err, time.perf_counter() - started
+
+
+def test_a_reel_too_slow_for_the_duration_is_refused_at_once(capsys, tmp_path):
+    # 200 -> 2000 at |l0'| <= 1000 takes 1.8 rad = 0.286 orbit; the duration may be 0.2.
+    code, error, wall = refused(
+        capsys,
+        tmp_path,
+        PROBLEMS / "deploy_min_time.yaml",
+        "optimize.constraints.max_rate=1000",
+        "optimize.duration.max=0.2",
+    )
+    assert code == 2 and wall < 30.0
+    assert "infeasible before any solve" in error
+    assert "max_rate = 1000" in error and "0.2865 orbit" in error
+    assert "optimize.duration.max = 0.2 orbit" in error
+    # It starts at the sine law's initial rate, Δ/4τ = 1800 per rad, above 1000 too.
+    assert "tether 1 starts reeling at 1800" in error
+
+
+def test_a_fixed_duration_too_short_for_the_reel_is_refused(capsys, tmp_path):
+    # retrieve_e005: 1000 -> 500 in 0.1 orbit (0.628 rad) needs |l0'| >= 796 on average.
+    code, error, _ = refused(
+        capsys, tmp_path, PROBLEMS / "retrieve_e005.yaml", "optimize.constraints.max_rate=700"
+    )
+    assert code == 2
+    assert "tether 1 must change its length by 500" in error
+    assert "the manoeuvre's 0.1 orbit" in error
+
+
+def test_an_initial_state_that_breaks_a_tether_limit_is_refused(capsys, tmp_path):
+    # retrieve_e005 starts at strain 6.7e-5 (C = 1e8): tension 0.91 N at Table 1's scales.
+    code, error, _ = refused(
+        capsys, tmp_path, PROBLEMS / "retrieve_e005.yaml", "optimize.constraints.max_tension_N=0.5"
+    )
+    assert code == 2
+    assert "max_tension: tether 1 starts at tension" in error and "above the limit 0.5 N" in error
+    code, error, _ = refused(
+        capsys, tmp_path, PROBLEMS / "retrieve_e005.yaml", "optimize.constraints.min_strain=0.001"
+    )
+    assert code == 2
+    assert "min_strain = 0.001: tether 1 starts at strain 6.7e-05" in error
