@@ -98,6 +98,21 @@ def test_bad_sweep_files_are_refused(case, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.parametrize(
+    ("options", "expected"),
+    [
+        (["--workers", "0"], "--workers 0: expected"),
+        (["--workers", "2", "--scheduler", "tcp://x:1"], "only for the local cluster"),
+    ],
+)
+def test_bad_worker_options_are_refused(options, expected, tmp_path, capsys):
+    path = write_sweep(tmp_path, grid={"initial.spin_rate": [2.0]})
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "-o", str(out), *options]) == 2
+    assert expected in capsys.readouterr().err
+    assert not out.exists()
+
+
 def test_an_unreachable_scheduler_is_bad_input_and_writes_nothing(tmp_path, capsys):
     path = write_sweep(tmp_path, grid={"initial.spin_rate": [2.0]})
     out = tmp_path / "out"
