@@ -261,3 +261,33 @@ def test_the_fallback_rescues_a_minimum_time_deployment_ipopt_cannot_start(tmp_p
     assert code == 0 and summary["verification"]["constraints_hold"]
     # As fast as the neighbouring limits' optimum (0.0936 orbit at β0' = 280 and 450).
     assert summary["duration_orbits"]["optimal"] == pytest.approx(0.0937, abs=5e-4)
+
+
+def test_a_failed_refinement_round_keeps_the_round_before_it(tmp_path, monkeypatch):
+    """Round 2 (and its fallback) really fail, starved to 2 IPOPT iterations: the solve
+    keeps round 1's optimum, verifies and writes it, and says why refinement stopped."""
+    import dataclasses
+
+    from tssopt.optimal import driver
+
+    real, calls = driver.solve_collocation, []
+
+    def second_round_starved(manoeuvre, settings, mesh, guess, **options):
+        calls.append(mesh.intervals)
+        if len(calls) > 1:
+            settings = dataclasses.replace(settings, ipopt={**settings.ipopt, "max_iter": 2})
+        return real(manoeuvre, settings, mesh, guess, **options)
+
+    monkeypatch.setattr(driver, "solve_collocation", second_round_starved)
+    out = tmp_path / "out"
+    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=1"]
+    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    summary = summary_of(out)
+    first, second = summary["ipopt"]["rounds"]
+    assert first["status"] == "Solve_Succeeded" and first["intervals"] == 40
+    assert second["status"] == "Maximum_Iterations_Exceeded" and second["fallback"] is not None
+    assert len(calls) == 3 and calls[1] == calls[2] > 40
+    assert summary["mesh"]["intervals"] == 40  # the kept optimum is round 1's
+    assert summary["mesh"]["largest_interval_error"] == first["max_interval_error"]
+    assert code == 0 and summary["status"] == "optimal"
+    assert any("the optimum of round 1 (40 intervals" in w for w in summary["warnings"])

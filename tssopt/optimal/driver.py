@@ -32,6 +32,7 @@ from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
 from tssopt.optimal.nlp import (
     CollocationResult,
     SolveInterrupted,
+    attempt_settings,
     fallback_settings,
     solve_collocation,
 )
@@ -241,11 +242,17 @@ def _solve_rounds(
     """
     rounds = []
     fallback_used = False
+    previous = None  # the last round that converged
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
         try:
             result, _, solver_warnings = solve_collocation(
-                manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
+                manoeuvre,
+                attempt_settings(settings, warm_start=round_number > 0),
+                mesh,
+                current,
+                verbose=verbose,
+                warm_start=round_number > 0,
             )
             failed_attempt = None
             if not result.success and not fallback_used and result.status not in NO_FALLBACK:
@@ -258,7 +265,12 @@ def _solve_rounds(
                     f"({result.solve_time:.1f} s); fallback: {description}"
                 )
                 result, _, solver_warnings = solve_collocation(
-                    manoeuvre, settings, mesh, current, verbose=verbose, warm_start=round_number > 0
+                    manoeuvre,
+                    attempt_settings(settings, warm_start=round_number > 0),
+                    mesh,
+                    current,
+                    verbose=verbose,
+                    warm_start=round_number > 0,
                 )
                 warnings.append(
                     f"round {round_number + 1}: IPOPT {failed_attempt.status} after "
@@ -270,6 +282,21 @@ def _solve_rounds(
             rounds.append(_round_record(result, np.full(mesh.intervals, np.nan), 0.0))
             return result, rounds, True
         warnings += [w for w in solver_warnings if w not in warnings]
+        if not result.success and previous is not None:
+            # A refinement round that fails does not undo the round before it.
+            rounds.append(
+                _round_record(result, np.full(mesh.intervals, np.nan), 0.0, failed_attempt)
+            )
+            _warn(
+                warnings,
+                log,
+                f"mesh refinement stopped: round {round_number + 1} ({mesh.intervals} "
+                f"intervals) ended {result.status}; the optimum of round {round_number} "
+                f"({previous.mesh.intervals} intervals, largest interval error "
+                f"{rounds[-2]['max_interval_error']:.2e} against the tolerance "
+                f"{settings.refine_tolerance:.1e}) is kept",
+            )
+            return previous, rounds, False
         checked = time.perf_counter()
         try:
             errors = interval_errors(result, manoeuvre, settings)
@@ -287,6 +314,7 @@ def _solve_rounds(
         )
         if not result.success or not np.all(np.isfinite(errors)):
             break
+        previous = result
         if errors.max() <= settings.refine_tolerance:
             break
         last_round = round_number == settings.refine_rounds

@@ -37,6 +37,7 @@ from tssopt.params import TWO_PI
 __all__ = [
     "CollocationResult",
     "SolveInterrupted",
+    "attempt_settings",
     "constraint_report",
     "fallback_settings",
     "ipopt_options",
@@ -155,6 +156,25 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
 
 
 _WARM_START_OPTIONS = {"ipopt.mu_init": 1e-5}
+
+
+# IPOPT iterations of one attempt (unless optimize.solver sets max_iter). The bundled
+# designs' largest first round takes 262 (deploy_min_time's), a warm-started refinement
+# round at most 27 (retrieve3's third); the rounds the fallback rescued had wandered for
+# hundreds of slow iterations, and were then solved in 83 and 118. A refinement round
+# that needs more than 150 is lost: the round before it is kept.
+ATTEMPT_ITERATIONS = 400
+WARM_ATTEMPT_ITERATIONS = 150
+
+
+def attempt_settings(settings: OcpSettings, warm_start: bool = False) -> OcpSettings:
+    """The settings of one IPOPT attempt: at most :data:`ATTEMPT_ITERATIONS` iterations
+    (:data:`WARM_ATTEMPT_ITERATIONS` for a warm-started refinement round) unless the
+    user gave ``max_iter``."""
+    if "max_iter" in settings.ipopt:
+        return settings
+    budget = WARM_ATTEMPT_ITERATIONS if warm_start else ATTEMPT_ITERATIONS
+    return dataclasses.replace(settings, ipopt={**settings.ipopt, "max_iter": budget})
 
 
 def fallback_settings(settings: OcpSettings) -> tuple[OcpSettings, str]:

@@ -125,9 +125,15 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
             "intervals": result.mesh.intervals,
             "degree": report.settings.degree,
             "points": report.settings.points,
-            "largest_interval_error": report.rounds[-1]["max_interval_error"]
-            if report.rounds
-            else None,
+            # Of the round kept (a failed refinement round has none).
+            "largest_interval_error": next(
+                (
+                    r["max_interval_error"]
+                    for r in reversed(report.rounds)
+                    if np.isfinite(r["max_interval_error"])
+                ),
+                None,
+            ),
         },
         "problem": problem.echo(),
     }

@@ -167,9 +167,10 @@ def _columns(sweep: Sweep, point) -> dict:
     return columns
 
 
-def _design_sources(sweep: Sweep, directory: Path, client, log) -> tuple[dict, dict]:
+def _design_sources(sweep: Sweep, directory: Path, client, log, force: bool) -> tuple[dict, dict]:
     """label -> extra --set assignments for a replay design, and label -> why it failed.
-    Designs given as problem files are solved first (once: kept in OUTDIR/designs)."""
+    Designs given as problem files are solved first (once: kept in OUTDIR/designs;
+    ``force`` solves them again)."""
     extra, errors, solving = {}, {}, {}
     for label, design in sweep.designs.items():
         if design == BASELINE:
@@ -178,7 +179,7 @@ def _design_sources(sweep: Sweep, directory: Path, client, log) -> tuple[dict, d
             extra[label] = design_overrides(Path(design.directory))
         else:
             folder = directory / "designs" / _safe(label)
-            row = read_row(folder)
+            row = None if force else read_row(folder)
             if row is not None and row.get("base") == design.solve and _usable(row):
                 extra[label] = design_overrides(folder)
                 continue
@@ -190,7 +191,10 @@ def _design_sources(sweep: Sweep, directory: Path, client, log) -> tuple[dict, d
                 run_point, task, pure=False, key=f"design-{_safe(label)}"
             )
     for label, future in solving.items():
-        row = future.result()
+        try:
+            row = future.result()
+        except Exception as error:  # the worker died solving it, say: the reason is data
+            row = {"status": "error", "error": f"{type(error).__name__}: {error}"}
         if _usable(row):
             extra[label] = design_overrides(directory / "designs" / _safe(label))
         else:
@@ -302,7 +306,7 @@ def run_sweep(
             if client.dashboard_link:
                 log(f"dask dashboard: {client.dashboard_link}")
             extra, design_errors = (
-                _design_sources(sweep, directory, client, log) if sweep.designs else ({}, {})
+                _design_sources(sweep, directory, client, log, force) if sweep.designs else ({}, {})
             )
             status = _run_points(
                 sweep,
