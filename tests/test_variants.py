@@ -1,0 +1,44 @@
+"""Problem files a user writes (problems/variants/): each loads and runs; solved with
+their defaults in the slow suite, where those measured not to converge are strict
+expected failures (benchmarks/variants_results.json has the figures)."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tssopt.cli import main
+
+VARIANTS = sorted((Path(__file__).parent.parent / "problems" / "variants").glob("*.yaml"))
+
+# Measured with benchmarks/variants.py (2 cores); a strict xfail turns red once it passes.
+NOT_YET = {
+    "v05_min_time_retrieval": "acceptable, not optimal: the re-simulation goes slack between "
+    "collocation points (round 2 failed, round 1 kept; 58 s, 396 iterations)",
+    "v09_retrieve_slow": "profile and gains with the default gain bounds: not done in 400 s",
+}
+
+
+@pytest.mark.parametrize("path", VARIANTS, ids=lambda p: p.stem)
+def test_every_variant_loads_and_simulates(path, tmp_path):
+    out = tmp_path / "out"
+    sets = ["--set", "simulate.orbits=0.01", "--no-plots", "-q"]
+    assert main(["simulate", str(path), "-o", str(out), *sets]) == 0
+
+
+def _marked(path):
+    reason = NOT_YET.get(path.stem)
+    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+    return pytest.param(path, marks=marks, id=path.stem)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", [_marked(p) for p in VARIANTS])
+def test_every_variant_is_solved_and_verified_with_its_defaults(path, tmp_path):
+    out = tmp_path / "out"
+    # The known failures get 120 s per IPOPT call, not the hours they could wander.
+    limit = ["--set", "optimize.solver.max_wall_time=120"] if path.stem in NOT_YET else []
+    code = main(["solve", str(path), "-o", str(out), "-q", "--no-plots", *limit])
+    summary = json.loads((out / "summary.json").read_text())
+    assert code == 0 and summary["status"] == "optimal", summary["message"]
+    assert summary["verification"]["constraints_hold"] and summary["verification"]["agrees"]
