@@ -245,15 +245,9 @@ def _solve_rounds(
     previous = None  # the last round that converged
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
+        warm = round_number > 0
         try:
-            result, _, solver_warnings = solve_collocation(
-                manoeuvre,
-                attempt_settings(settings, warm_start=round_number > 0),
-                mesh,
-                current,
-                verbose=verbose,
-                warm_start=round_number > 0,
-            )
+            result, _, solver_warnings = _attempt(manoeuvre, settings, mesh, current, warm, verbose)
             failed_attempt = None
             if not result.success and not fallback_used and result.status not in NO_FALLBACK:
                 # Once per solve: the same round again with the other KKT regularisation.
@@ -264,13 +258,8 @@ def _solve_rounds(
                     f"  IPOPT {result.status} after {result.iterations} iterations "
                     f"({result.solve_time:.1f} s); fallback: {description}"
                 )
-                result, _, solver_warnings = solve_collocation(
-                    manoeuvre,
-                    attempt_settings(settings, warm_start=round_number > 0),
-                    mesh,
-                    current,
-                    verbose=verbose,
-                    warm_start=round_number > 0,
+                result, _, solver_warnings = _attempt(
+                    manoeuvre, settings, mesh, current, warm, verbose
                 )
                 warnings.append(
                     f"round {round_number + 1}: IPOPT {failed_attempt.status} after "
@@ -338,6 +327,18 @@ def _solve_rounds(
             )
             break
     return result, rounds, False
+
+
+def _attempt(manoeuvre, settings, mesh, current, warm: bool, verbose: bool):
+    """One IPOPT solve of a round, within its iteration budget."""
+    return solve_collocation(
+        manoeuvre,
+        attempt_settings(settings, warm_start=warm),
+        mesh,
+        current,
+        verbose=verbose,
+        warm_start=warm,
+    )
 
 
 # IPOPT's verdict that the constraints cannot hold: retrying the same NLP will not help.
