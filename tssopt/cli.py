@@ -10,7 +10,7 @@ import argparse
 import platform
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import casadi
@@ -151,6 +151,16 @@ def _output_directory(problem: Problem, requested: Path | None, force: bool, fil
     return directory
 
 
+def _timed_log(quiet: bool, started: float) -> Callable[[str], None]:
+    """Messages on stderr stamped with the seconds since ``started`` (none if quiet)."""
+
+    def log(message: str) -> None:
+        if not quiet:
+            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+
+    return log
+
+
 class _ProgressPrinter:
     """Progress on stderr, only for runs that last more than a couple of seconds."""
 
@@ -246,10 +256,7 @@ def _solve(arguments) -> int:
         )
     directory = _output_directory(problem, arguments.output, arguments.force, SOLVE_FILES)
     started = time.perf_counter()
-
-    def log(message: str) -> None:
-        if not arguments.quiet:
-            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+    log = _timed_log(arguments.quiet, started)
 
     try:
         report = optimize(problem, verbose=not arguments.quiet, log=log)
@@ -288,10 +295,7 @@ def _reproduce(arguments) -> int:
                 [f"-o {directory}: already holds {', '.join(clashes)}; pass --force to overwrite"]
             )
     started = time.perf_counter()
-
-    def log(message: str) -> None:
-        if not arguments.quiet:
-            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+    log = _timed_log(arguments.quiet, started)
 
     reproduction = reproduce_paper(arguments.only, problems=problems, log=log)
     write_report(reproduction, directory)
@@ -316,10 +320,7 @@ def _sweep(arguments) -> int:
     if arguments.workers is not None and arguments.scheduler is not None:
         raise _BadInput(["--workers: only for the local cluster, not with --scheduler"])
     started = time.perf_counter()
-
-    def log(message: str) -> None:
-        if not arguments.quiet:
-            print(f"  [{time.perf_counter() - started:6.1f} s] {message}", file=sys.stderr)
+    log = _timed_log(arguments.quiet, started)
 
     try:
         sweep = load_sweep(arguments.sweep)

@@ -45,7 +45,15 @@ from tssopt.schema import (
 )
 from tssopt.simulate import IntegratorOptions
 
-__all__ = ["Problem", "ProblemError", "apply_override", "load_problem", "parse_problem"]
+__all__ = [
+    "Problem",
+    "ProblemError",
+    "apply_override",
+    "load_problem",
+    "parse_problem",
+    "read_mapping",
+    "split_key_path",
+]
 
 
 # --- the validated problem ----------------------------------------------------------------
@@ -193,19 +201,7 @@ def load_problem(path: str | Path, overrides: Sequence[str] = ()) -> Problem:
         With one message per mistake in the file or in the overrides.
     """
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise ProblemError([f"cannot read the problem file ({error.strerror})"]) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(error, "problem", None) or "invalid YAML"
-        raise ProblemError([f"not valid YAML{where}: {problem}"]) from None
-    if not isinstance(data, dict):
-        raise ProblemError(["expected a mapping of keys at the top level"])
+    data = read_mapping(path)
     problems = []
     for assignment in overrides:
         try:
@@ -217,10 +213,30 @@ def load_problem(path: str | Path, overrides: Sequence[str] = ()) -> Problem:
     return parse_problem(data, base=path.parent, source=path)
 
 
+def read_mapping(path: Path, what: str = "the problem file") -> dict:
+    """A YAML file whose top level is a mapping; ProblemError says why it is not."""
+    try:
+        text = Path(path).read_text()
+    except OSError as error:
+        raise ProblemError([f"cannot read {what} ({error.strerror})"]) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(error, "problem", None) or "invalid YAML"
+        raise ProblemError([f"not valid YAML{where}: {problem}"]) from None
+    if not isinstance(data, dict):
+        raise ProblemError(["expected a mapping of keys at the top level"])
+    return data
+
+
 _PATH_TOKEN = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
 
 
-def _split_path(path: str) -> list[str | int]:
+def split_key_path(path: str) -> list[str | int]:
+    """``tethers[0].to`` (or ``tethers.0.to``) as keys: ``['tethers', 0, 'to']``; ``*`` and
+    ``[*]`` stay ``'*'`` (the wildcard of a sweep's metric paths)."""
     keys: list[str | int] = []
     for name, index in _PATH_TOKEN.findall(path):
         if index:
@@ -237,7 +253,7 @@ def apply_override(data: dict, assignment: str) -> None:
     if "=" not in assignment:
         raise ValueError(f"--set {assignment!r}: expected key.path=value")
     path, _, text = assignment.partition("=")
-    keys = _split_path(path.strip())
+    keys = split_key_path(path.strip())
     if not keys:
         raise ValueError(f"--set {assignment!r}: empty key path")
     try:

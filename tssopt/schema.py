@@ -10,13 +10,22 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError
 
 from tssopt.model import MAX_BODIES
 
-__all__ = ["OptimizeSpec", "ProblemError", "ProblemSpec", "format_path", "pydantic_problems"]
+__all__ = [
+    "LAWS",
+    "OptimizeSpec",
+    "ProblemError",
+    "ProblemSpec",
+    "TaggedUnion",
+    "format_path",
+    "pydantic_problems",
+]
 
 
 class ProblemError(ValueError):
@@ -296,18 +305,32 @@ def format_path(location: Sequence) -> str:
     return text or "(top level)"
 
 
-_UNION_TAGS = {"sine", "constant", "table"}
+@dataclass(frozen=True)
+class TaggedUnion:
+    """A list or mapping (``under``) whose items are a union chosen by the key ``tag``;
+    pydantic puts the chosen member's name in an error's location after the item."""
+
+    under: str
+    tag: str
+    members: tuple[str, ...]
+    noun: str
 
 
-def pydantic_problems(error: ValidationError) -> list[str]:
+LAWS = TaggedUnion("tethers", "law", ("sine", "constant", "table"), "a law")
+
+
+def pydantic_problems(error: ValidationError, union: TaggedUnion = LAWS) -> list[str]:
+    """One line per mistake: its key path, what is wrong and the value given."""
+    members = union.members
+    choices = ", ".join(members[:-1]) + " or " + members[-1]
     problems = []
     for item in error.errors():
         location = list(item["loc"])
-        # Drop the discriminator tag pydantic inserts after a tether index.
+        # Drop the member's name pydantic inserts after an item of the union.
         location = [
             key
             for k, key in enumerate(location)
-            if not (key in _UNION_TAGS and k > 0 and isinstance(location[k - 1], int))
+            if not (key in members and k >= 2 and location[k - 2] == union.under)
         ]
         where = format_path(location)
         message = item["msg"].removeprefix("Value error, ")
@@ -317,10 +340,12 @@ def pydantic_problems(error: ValidationError) -> list[str]:
         elif kind == "missing":
             problems.append(f"{where}: required key is missing")
         elif kind == "union_tag_invalid":
-            law = item["input"].get("law") if isinstance(item["input"], dict) else None
-            problems.append(f"{where}.law: {law!r} is not a law; allowed: sine, constant, table")
+            given = item["input"].get(union.tag) if isinstance(item["input"], dict) else None
+            problems.append(
+                f"{where}.{union.tag}: {given!r} is not {union.noun}; allowed: {', '.join(members)}"
+            )
         elif kind == "union_tag_not_found":
-            problems.append(f"{where}.law: required key is missing (sine, constant or table)")
+            problems.append(f"{where}.{union.tag}: required key is missing ({choices})")
         else:
             problems.append(f"{where}: {message} (got {item['input']!r})")
     return problems

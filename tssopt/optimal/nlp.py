@@ -174,7 +174,7 @@ def attempt_settings(settings: OcpSettings, warm_start: bool = False) -> OcpSett
     if "max_iter" in settings.ipopt:
         return settings
     budget = WARM_ATTEMPT_ITERATIONS if warm_start else ATTEMPT_ITERATIONS
-    return dataclasses.replace(settings, ipopt={**settings.ipopt, "max_iter": budget})
+    return _with_ipopt(settings, max_iter=budget)
 
 
 def fallback_settings(settings: OcpSettings) -> tuple[OcpSettings, str]:
@@ -188,8 +188,13 @@ def fallback_settings(settings: OcpSettings) -> tuple[OcpSettings, str]:
     """
     current = str(settings.ipopt.get("perturb_always_cd", "yes"))
     other = "no" if current == "yes" else "yes"
-    changed = dataclasses.replace(settings, ipopt={**settings.ipopt, "perturb_always_cd": other})
+    changed = _with_ipopt(settings, perturb_always_cd=other)
     return changed, f"IPOPT again with perturb_always_cd = {other}"
+
+
+def _with_ipopt(settings: OcpSettings, **options) -> OcpSettings:
+    """The settings with these IPOPT options added to (or replacing) the user's."""
+    return dataclasses.replace(settings, ipopt={**settings.ipopt, **options})
 
 
 def _library_loads(path) -> bool:

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import subprocess
 import sys
@@ -82,12 +81,6 @@ def _failure_reason(log_text: str, summary: dict | None, code: int | None) -> st
     return (lines[-1] if lines else f"exit {code}")[:500]
 
 
-def _clean(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return to_jsonable(value)
-
-
 def run_point(task: PointTask) -> dict:
     """Run one point in this process; return (and write) its row of results."""
     from tssopt.cli import EXIT_INTERRUPTED, main
@@ -150,7 +143,8 @@ def run_point(task: PointTask) -> dict:
         "worker_pid": os.getpid(),
     }
     for metric in task.metrics:
-        row[metric.name] = _clean(metric_value(summary, metric)) if summary else None
+        # to_jsonable: a non-finite number is None (valid JSON, an empty cell)
+        row[metric.name] = to_jsonable(metric_value(summary, metric)) if summary else None
     _write_row(folder, row)
     return row
 

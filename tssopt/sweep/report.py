@@ -350,7 +350,7 @@ def write_report(sweep: Sweep, outcome, directory: Path, plots: list[Path]) -> P
     return path
 
 
-def write_parquet(sweep: Sweep, rows: Sequence[dict], path: Path, columns: list[str]) -> Path:
+def write_parquet(rows: Sequence[dict], path: Path, columns: list[str]) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -371,7 +371,7 @@ def write_parquet(sweep: Sweep, rows: Sequence[dict], path: Path, columns: list[
 
 def write_outputs(sweep: Sweep, outcome, directory: Path, columns: list[str]) -> list[Path]:
     """results.parquet (results.csv is the runner's), the plots and report.md."""
-    written = [write_parquet(sweep, outcome.rows, directory / "results.parquet", columns)]
+    written = [write_parquet(outcome.rows, directory / "results.parquet", columns)]
     plots = write_plots(sweep, outcome.rows, directory)
     written += plots
     written.append(write_report(sweep, outcome, directory, plots))

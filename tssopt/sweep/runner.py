@@ -98,9 +98,10 @@ def table_columns(sweep: Sweep) -> list[str]:
     ]
 
 
-def check_directory(sweep: Sweep, directory: Path, force: bool) -> None:
+def check_directory(sweep: Sweep, directory: Path, force: bool, fingerprint: dict) -> None:
     """Refuse an OUTDIR that holds another sweep's results (unless ``force``; then every
-    point runs again), or anything else; writes nothing."""
+    point runs again), or anything else; writes nothing. ``fingerprint``: the sweep's
+    :meth:`~tssopt.sweep.spec.Sweep.fingerprint`."""
     manifest = directory / MANIFEST
     if directory.exists() and not directory.is_dir():
         raise SweepClash(f"-o {directory}: exists and is not a directory")
@@ -109,7 +110,7 @@ def check_directory(sweep: Sweep, directory: Path, force: bool) -> None:
             recorded = json.loads(manifest.read_text()).get("fingerprint")
         except ValueError:
             recorded = None
-        if recorded != to_jsonable(sweep.fingerprint()):
+        if recorded != to_jsonable(fingerprint):
             raise SweepClash(
                 f"-o {directory}: holds the results of a different sweep (another base "
                 "problem, command, set or designs); choose another directory or pass --force "
@@ -122,7 +123,7 @@ def check_directory(sweep: Sweep, directory: Path, force: bool) -> None:
         )
 
 
-def _write_manifest(sweep: Sweep, directory: Path) -> None:
+def _write_manifest(sweep: Sweep, directory: Path, fingerprint: dict) -> None:
     directory.mkdir(parents=True, exist_ok=True)
     (directory / MANIFEST).write_text(
         json.dumps(
@@ -130,7 +131,7 @@ def _write_manifest(sweep: Sweep, directory: Path) -> None:
                 {
                     "name": sweep.name,
                     "source": str(sweep.source),
-                    "fingerprint": sweep.fingerprint(),
+                    "fingerprint": fingerprint,
                     "points": len(sweep.points),
                 }
             ),
@@ -159,6 +160,18 @@ def _client(scheduler: str | None, workers: int | None):
 
 def _point_folder(directory: Path, point) -> Path:
     return directory / "points" / f"{point.index:05d}-{point.key}"
+
+
+def _error_row(sweep: Sweep, point, reason: str) -> dict:
+    """The row of a point that could not run (no summary, no metrics)."""
+    return {
+        "index": point.index,
+        "key": point.key,
+        **_columns(sweep, point),
+        "status": "error",
+        "exit_code": None,
+        "error": reason,
+    }
 
 
 def _columns(sweep: Sweep, point) -> dict:
@@ -280,7 +293,8 @@ def run_sweep(
         Called with a :class:`SweepProgress` as points finish (and every second).
     """
     started = time.perf_counter()
-    check_directory(sweep, directory, force)
+    fingerprint = sweep.fingerprint()  # reads the base file and the designs' files
+    check_directory(sweep, directory, force, fingerprint)
     rows, todo = {}, []
     for point in sweep.points:
         row = None if force else read_row(_point_folder(directory, point))
@@ -293,7 +307,7 @@ def run_sweep(
         log(f"{skipped} of {len(sweep.points)} points already finished in {directory}/ (kept)")
     # Connect before writing anything: an unreachable scheduler leaves OUTDIR as it was.
     client, cluster = _client(scheduler, workers) if todo else (None, None)
-    _write_manifest(sweep, directory)
+    _write_manifest(sweep, directory, fingerprint)
     for point in todo if force else ():
         (_point_folder(directory, point) / ROW_FILE).unlink(missing_ok=True)
     table = _Table(directory / RESULTS_CSV, table_columns(sweep))
@@ -354,14 +368,7 @@ def _run_points(
     try:
         for point in todo:
             if point.design in design_errors:
-                row = {
-                    "index": point.index,
-                    "key": point.key,
-                    **_columns(sweep, point),
-                    "status": "error",
-                    "exit_code": None,
-                    "error": design_errors[point.design],
-                }
+                row = _error_row(sweep, point, design_errors[point.design])
                 rows[point.index] = row
                 table.append(row)
                 continue
@@ -417,15 +424,7 @@ def _row_of(future, point, sweep: Sweep) -> dict:
         reason = f"{type(error).__name__}: {error}"
         if type(error).__name__ == "KilledWorker":
             reason = f"the worker running this point died repeatedly ({error})"
-        row = {
-            "index": point.index,
-            "key": point.key,
-            **_columns(sweep, point),
-            "status": "error",
-            "exit_code": None,
-            "error": reason[:500],
-        }
-        return row
+        return _error_row(sweep, point, reason[:500])
 
 
 def progress_line(progress: SweepProgress) -> str:

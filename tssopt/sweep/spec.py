@@ -21,11 +21,16 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from tssopt.problem import ProblemError, apply_override, load_problem
-from tssopt.schema import _number, format_path
+from tssopt.problem import (
+    ProblemError,
+    apply_override,
+    load_problem,
+    read_mapping,
+    split_key_path,
+)
+from tssopt.schema import TaggedUnion, _number, pydantic_problems
 
 __all__ = [
     "BASELINE",
@@ -265,19 +270,6 @@ def parse_event(name: str, condition: str, columns: Sequence[str]) -> Event:
     return Event(name, metric, operator, value)
 
 
-_PATH_TOKEN = re.compile(r"\[(\*|\d+)\]|([^.\[\]]+)")
-
-
-def _path_keys(path: str) -> list[str | int]:
-    keys: list[str | int] = []
-    for index, name in _PATH_TOKEN.findall(path):
-        if index:
-            keys.append("*" if index == "*" else int(index))
-        else:
-            keys.append(int(name) if name.isdigit() else name)
-    return keys
-
-
 def _matches(node: Any, keys: list[str | int]) -> list[Any]:
     if not keys:
         return [node]
@@ -299,7 +291,7 @@ _REDUCE = {"max": max, "min": min, "sum": sum, "mean": lambda v: sum(v) / len(v)
 
 def metric_value(summary: dict, metric: Metric) -> Any:
     """The metric's value in a summary (None where the path is not there)."""
-    found = [v for v in _matches(summary, _path_keys(metric.path)) if v is not None]
+    found = [v for v in _matches(summary, split_key_path(metric.path)) if v is not None]
     if not found:
         return None
     if metric.reduce is None:
@@ -385,7 +377,7 @@ def _point_key(command: str, design: str | None, overrides: Sequence[str]) -> st
 
 def _value_at(data: Any, path: str) -> Any:
     node = data
-    for key in _path_keys(path):
+    for key in split_key_path(path):
         if isinstance(key, int) and isinstance(node, list) and key < len(node):
             node = node[key]
         elif isinstance(key, str) and isinstance(node, dict) and key in node:
@@ -403,16 +395,9 @@ def _scaled(base_value: Any, factor: float) -> Any:
 
 def _read_yaml(path: Path, what: str) -> dict:
     try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as error:
-        raise ProblemError([f"{what}: cannot read {str(path)!r} ({error.strerror})"]) from None
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ProblemError([f"{what}: not valid YAML{where}"]) from None
-    if not isinstance(data, dict):
-        raise ProblemError([f"{what}: expected a mapping of keys at the top level"])
-    return data
+        return read_mapping(path, repr(str(path)))
+    except ProblemError as error:
+        raise ProblemError([f"{what}: {line}" for line in error.problems]) from None
 
 
 def _grid_points(spec: SweepSpec) -> list[dict]:
@@ -490,24 +475,9 @@ def _events(spec: SweepSpec, metrics: Sequence[Metric], problems: list) -> tuple
     return tuple(events)
 
 
-def _pydantic_problems(error: ValidationError) -> list[str]:
-    problems = []
-    for item in error.errors():
-        location = [k for k in item["loc"] if k not in ("uniform", "normal", "lognormal")]
-        where = format_path(location)
-        if item["type"] == "extra_forbidden":
-            problems.append(f"{where}: unknown key (value {item['input']!r})")
-        elif item["type"] == "missing":
-            problems.append(f"{where}: required key is missing")
-        elif item["type"] == "union_tag_invalid":
-            problems.append(
-                f"{where}.distribution: {item['input'].get('distribution')!r} is not a "
-                "distribution; allowed: uniform, normal, lognormal"
-            )
-        else:
-            message = item["msg"].removeprefix("Value error, ")
-            problems.append(f"{where}: {message} (got {item['input']!r})")
-    return problems
+DISTRIBUTIONS = TaggedUnion(
+    "parameters", "distribution", ("uniform", "normal", "lognormal"), "a distribution"
+)
 
 
 def load_sweep(path: str | Path) -> Sweep:
@@ -524,7 +494,7 @@ def load_sweep(path: str | Path) -> Sweep:
     try:
         spec = SweepSpec.model_validate(data)
     except ValidationError as error:
-        raise ProblemError(_pydantic_problems(error)) from None
+        raise ProblemError(pydantic_problems(error, DISTRIBUTIONS)) from None
     problems: list[str] = []
     base = (path.parent / spec.base).resolve()
     base_data = _read_yaml(base, f"base {spec.base}")
