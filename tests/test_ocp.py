@@ -33,6 +33,13 @@ CONFIGURATIONS = {
         "max_tension": 5e4,
         "max_reel_power": 3e7,
     },
+    "mechanism limits with sensor noise": {
+        "free_offset_gains": True,
+        "max_offset_stroke": 2e-2,
+        "max_offset_speed": 5.0,
+        "attitude_noise": 1e-4,
+        "rate_noise": 1e-3,
+    },
     "free duration, every term": {
         "free_duration": True,
         "free_offset_gains": True,
@@ -50,12 +57,26 @@ CONFIGURATIONS = {
 }
 
 
-@pytest.mark.parametrize("name", CONFIGURATIONS)
-def test_assembled_derivatives_equal_casadi_ad(fig5, name):
+# The offset mechanism's lag (its (a, c) as NLP states): T = 5 s at Ω = 0.0011 rad/s.
+LAGGED = ["control.offset.time_constant=0.0055"]
+
+
+@pytest.mark.parametrize(
+    ("name", "lagged"),
+    [(name, False) for name in CONFIGURATIONS if "noise" not in name]
+    + [
+        ("mechanism and tether limits (with the start point)", True),
+        ("free gains", True),
+        ("mechanism limits with sensor noise", True),
+    ],
+)
+def test_assembled_derivatives_equal_casadi_ad(fig5, name, lagged):
     """grad f, jac g and the Hessian of the Lagrangian, assembled point by point, equal
     CasADi's automatic derivatives of the same NLP at a perturbed point."""
     settings = OcpSettings(intervals=3, jit=False, **CONFIGURATIONS[name])
-    manoeuvre = manoeuvre_of(fig5, settings)
+    problem = load_problem(f"{PROBLEMS}/fig5.yaml", LAGGED) if lagged else fig5
+    manoeuvre = manoeuvre_of(problem, settings)
+    assert manoeuvre.mechanism_size == (4 if lagged else 0)
     mesh = Mesh(breakpoints=np.linspace(0.0, 1.0, 4), end=3)
     guess, _ = initial_guess("smooth", manoeuvre, settings, mesh, None)
     nlp = Transcription(manoeuvre, settings, mesh, guess)
@@ -102,7 +123,8 @@ def test_refine_mesh_splits_where_the_error_is_and_respects_the_limit():
     assert np.diff(limited.breakpoints)[0] == pytest.approx(0.2 / 8)
 
 
-def test_collocation_error_falls_at_the_order_of_radau_collocation():
+@pytest.mark.parametrize("lagged", [False, True], ids=["ideal mechanism", "lagged mechanism"])
+def test_collocation_error_falls_at_the_order_of_radau_collocation(lagged):
     """The collocated end state against an IDAS run of the same inputs: as the intervals
     double, the difference falls by 2^p with p >= 3 (Radau IIA with 3 points: order 5 at
     mesh points for smooth problems, 4 with the stiff order reduction; measured 4.3, 3.5).
@@ -112,7 +134,7 @@ def test_collocation_error_falls_at_the_order_of_radau_collocation():
     these meshes; with C = 1e8 that mode (~1e4 rad/rad) is damped by the scheme, not
     resolved, and the difference does not fall until the mesh resolves it.
     """
-    problem = load_problem(f"{PROBLEMS}/fig5.yaml", ["system.C=1e6"])
+    problem = load_problem(f"{PROBLEMS}/fig5.yaml", ["system.C=1e6", *(LAGGED * lagged)])
     errors = []
     for intervals in (20, 40, 80):
         settings = OcpSettings(
@@ -134,9 +156,9 @@ def test_collocation_error_falls_at_the_order_of_radau_collocation():
             inputs=manoeuvre.inputs(result.profile_laws(), result.gains),
             options=IntegratorOptions(rtol=1e-11, atol=1e-13),
         )
-        transform = relative_coordinates(transcription.layout)
+        transform = relative_coordinates(transcription.layout, manoeuvre.mechanism_size)
         collocated = transform @ result.states[-1]
-        simulated = transform @ replay.states[-1]
+        simulated = transform @ replay.extended_states[-1]
         scale = np.maximum(np.abs(transform @ result.states.T).max(axis=1), 1e-6)
         errors.append(np.max(np.abs(collocated - simulated) / scale))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))

@@ -142,6 +142,13 @@ class OffsetControl:
         r̂ of each tether (both ends).
     saturation : float
         Largest |(a, c)| as a fraction of r̂, in (0, 1).
+    time_constant : float
+        The mechanism's time constant T̂ = T Ω (nondimensional, per unit of τ = Ω t).
+        0 (the default) is the ideal mechanism of eq. (17): the attachment points are
+        where the law commands. With T̂ > 0 they follow the command through a
+        first-order lag, ``T̂ d(a, c)/dτ = (a, c)_cmd - (a, c)``, and (a, c) are states
+        of their own (:meth:`commanded`, :meth:`points`; :class:`tssopt.inputs.Inputs`
+        carries them), starting at the nominal (0, 0).
     """
 
     mu_alpha: float = 0.0
@@ -150,6 +157,7 @@ class OffsetControl:
     nu_phi: float = 0.0
     radius: tuple = (2.0,)
     saturation: float = 0.9
+    time_constant: float = 0.0
 
     def __post_init__(self) -> None:
         for name in OFFSET_GAINS:
@@ -162,25 +170,35 @@ class OffsetControl:
         object.__setattr__(self, "radius", radius)
         if not 0 < self.saturation < 1:
             raise ValueError(f"saturation = {self.saturation!r}: must lie in (0, 1)")
+        if not (math.isfinite(self.time_constant) and self.time_constant >= 0):
+            raise ValueError(
+                f"time_constant = {self.time_constant!r}: must be >= 0 (0: ideal mechanism)"
+            )
 
     @property
     def gains(self) -> dict[str, float]:
         return {name: getattr(self, name) for name in OFFSET_GAINS}
 
+    @property
+    def lagged(self) -> bool:
+        """True when the mechanism has a lag (its offsets are states)."""
+        return self.time_constant > 0
+
     def parameter_values(self) -> np.ndarray:
-        return np.array([*self.gains.values(), *self.radius])
+        lag = [self.time_constant] if self.lagged else []
+        return np.array([*self.gains.values(), *self.radius, *lag])
 
     def structure(self) -> Hashable:
-        return (len(self.radius), self.saturation)
+        return (len(self.radius), self.saturation, self.lagged)
 
-    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
+    def commanded(self, layout: Layout, theta, x, params) -> ca.SX:
+        """(a, c) that eq. (17) commands, per tether (a_near, c_near, a_far, c_far)."""
         mu_alpha, nu_alpha, mu_phi, nu_phi = (params[k] for k in range(4))
         if len(self.radius) != layout.n_tethers:
             raise ValueError(f"radius: {len(self.radius)} values for {layout.n_tethers} tethers")
-        points = []
+        offsets = []
         for j in range(layout.n_tethers):
             radius = params[4 + j]
-            ends = []
             for satellite, sign in ((j, 1.0), (j + 1, -1.0)):
                 chi = x[layout.alpha(satellite)] - x[layout.beta(j)]
                 dchi = x[layout.rate(layout.alpha(satellite))] - x[layout.rate(layout.beta(j))]
@@ -188,11 +206,29 @@ class OffsetControl:
                 dphi = x[layout.rate(layout.phi(satellite))]
                 pitch = mu_alpha * dchi + nu_alpha * chi
                 roll = mu_phi * dphi + nu_phi * phi
-                a, c = _saturated(-sign * roll, sign * pitch, self.saturation * radius)
-                b = sign * ca.sqrt(radius**2 - a**2 - c**2)
-                ends.append(ca.vertcat(a, b, c))
+                offsets += _saturated(-sign * roll, sign * pitch, self.saturation * radius)
+        return ca.vertcat(*offsets)
+
+    def points(self, layout: Layout, offsets, params) -> list[tuple]:
+        """Per tether, the (near, far) points (a, ±sqrt(r̂² - a² - c²), c) of (a, c)."""
+        points = []
+        for j in range(layout.n_tethers):
+            radius = params[4 + j]
+            ends = []
+            for end, sign in enumerate((1.0, -1.0)):
+                a, c = offsets[4 * j + 2 * end], offsets[4 * j + 2 * end + 1]
+                ends.append(ca.vertcat(a, sign * ca.sqrt(radius**2 - a**2 - c**2), c))
             points.append(tuple(ends))
         return points
+
+    def lag_rates(self, layout: Layout, offsets, commanded, params, rate) -> ca.SX:
+        """d(a, c)/dθ of the lagged mechanism: (command - (a, c)) / (T̂ dθ/dτ)."""
+        time_constant = params[4 + layout.n_tethers]
+        return (commanded - offsets) / (time_constant * rate)
+
+    def expression(self, layout: Layout, theta, x, params) -> list[tuple]:
+        """The commanded points (the ideal mechanism's, or the lag's target)."""
+        return self.points(layout, self.commanded(layout, theta, x, params), params)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -82,8 +82,22 @@ class Inputs:
     def _sizes(self) -> list[int]:
         return [len(c.parameter_values()) for c in self._components()]
 
+    @property
+    def lagged(self) -> bool:
+        """True when the offset mechanism has a lag: its (a, c) are states of their own."""
+        return bool(getattr(self.offsets, "lagged", False))
+
+    def mechanism_size(self, layout: Layout) -> int:
+        """Number of mechanism states (a, c of both ends of every tether), 0 if ideal."""
+        return 4 * layout.n_tethers if self.lagged else 0
+
     def expression(self, layout: Layout, theta, x, params):
-        """The input vector u as a CasADi expression of θ, x and the law parameters."""
+        """The input vector u as a CasADi expression of θ, x and the law parameters.
+
+        With a lagged mechanism x is the extended state (x, w): the model's state, then
+        the (a, c) of every attachment point (:meth:`mechanism_size`), and the offsets
+        are w; otherwise x is the model's state and the offsets are the law's command.
+        """
         if layout.n_tethers != self.n_tethers:
             raise ValueError(
                 f"inputs have {self.n_tethers} length laws for a model with "
@@ -93,7 +107,11 @@ class Inputs:
         lengths = [
             law.expression(theta, part) for law, part in zip(self.lengths, parts, strict=False)
         ]
-        offsets = self.offsets.expression(layout, theta, x, parts[-2])
+        if self.lagged:
+            offsets = self.offsets.points(layout, x[layout.n_states :], parts[-2])
+            x = x[: layout.n_states]
+        else:
+            offsets = self.offsets.expression(layout, theta, x, parts[-2])
         forces = self.tension.expression(layout, theta, x, lengths, parts[-1])
         entries = []
         for j in range(layout.n_tethers):
@@ -102,9 +120,24 @@ class Inputs:
             entries += [l0, dl0, near, far, forces[j]]
         return ca.vertcat(*entries)
 
+    def mechanism_rates(self, layout: Layout, theta, x, params, rate):
+        """w' = d(a, c)/dθ of a lagged mechanism at the extended state x = (x, w).
+
+        ``rate`` is dθ/dτ (:func:`tssopt.kinematics.orbital_rate`): the lag's time
+        constant is in units of τ = Ω t.
+        """
+        parts = _split(params, self._sizes())
+        model_state, offsets = x[: layout.n_states], x[layout.n_states :]
+        commanded = self.offsets.commanded(layout, theta, model_state, parts[-2])
+        return self.offsets.lag_rates(layout, offsets, commanded, parts[-2], rate)
+
     def evaluate(self, theta: float, x: np.ndarray) -> np.ndarray:
-        """Numeric u at one θ and state."""
-        function = self.function(Layout(_n_bodies_of(len(x))))
+        """Numeric u at one θ and state (a lagged mechanism at nominal unless x has it)."""
+        layout = Layout(self.n_tethers + 1)
+        x = np.asarray(x, dtype=float)
+        if self.lagged and len(x) == layout.n_states:
+            x = np.concatenate((x, np.zeros(self.mechanism_size(layout))))
+        function = self.function(layout)
         return np.asarray(function(theta, x, self.parameter_values())).ravel()
 
     def commanded_lengths(self, theta: float) -> tuple[np.ndarray, np.ndarray]:
@@ -120,17 +153,12 @@ class Inputs:
 
         def build() -> ca.Function:
             theta = ca.SX.sym("theta")
-            x = ca.SX.sym("x", layout.n_states)
+            x = ca.SX.sym("x", layout.n_states + self.mechanism_size(layout))
             params = ca.SX.sym("law", len(self.parameter_values()))
             u = self.expression(layout, theta, x, params)
             return ca.Function("inputs", [theta, x, params], [u], ["theta", "x", "law"], ["u"])
 
         return _INPUT_FUNCTIONS.get((layout.n_bodies, self.structure()), build)
-
-
-def _n_bodies_of(n_states: int) -> int:
-    """n from the state length 2 (3n + 3(n - 1)) = 12 n - 6."""
-    return (n_states + 6) // 12
 
 
 _INPUT_FUNCTIONS = BoundedCache(64)
@@ -147,9 +175,13 @@ def feedback_inputs(
     system: SystemParameters,
     *,
     saturation: float = 0.9,
+    time_constant: float = 0.0,
     keep_zero_gains: bool = True,
 ) -> Inputs:
     """The length laws with the offset and tension control of eq. (17) and ``gains``.
+
+    ``time_constant`` is the offset mechanism's lag T̂ (0: ideal, see
+    :class:`~tssopt.control.OffsetControl`).
 
     With ``keep_zero_gains=False`` a controller whose gains are all zero becomes the fixed
     attachments (or no tension force) it then is, as a problem file states it; the design
@@ -161,6 +193,7 @@ def feedback_inputs(
             **{name: gains[name] for name in OFFSET_GAINS},
             radius=tuple(offset_radii(system)),
             saturation=saturation,
+            time_constant=time_constant,
         )
     else:
         offsets = FixedOffsets(attachments=system.attachment_array)
@@ -187,10 +220,12 @@ def feedback_parameters(inputs: Inputs, lengths: list, gains) -> ca.SX:
     ):
         raise TypeError("feedback_parameters needs OffsetControl and TensionControl inputs")
     n_offset = len(OFFSET_GAINS)
+    lag = [inputs.offsets.time_constant] if inputs.offsets.lagged else []
     return ca.vertcat(
         *lengths,
         gains[:n_offset],
         ca.DM(inputs.offsets.radius),
+        ca.DM(lag),
         gains[n_offset : len(GAINS)],
         ca.DM(inputs.tension.offset_lengths),
     )

@@ -318,11 +318,12 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
             "control.offset: offset control moves the attachment points at distance r̂ from "
             "the mass centre; it needs system.offset > 0"
         )
+    time_constant = _time_constant(spec.control.offset, None if assumed else scales, problems)
     if problems or system is None:
         raise ProblemError(problems or ["system: invalid"])
     if len(laws) == 1:
         laws = laws * (n - 1)
-    inputs = _inputs(spec, system, tuple(laws))
+    inputs = _inputs(spec, system, tuple(laws), time_constant)
     optimize = None
     if spec.optimize is not None:
         optimize = settings_from_spec(
@@ -483,12 +484,29 @@ def _table_law(spec: TableSpec, where: str, unit: float, base: Path | None, prob
         return None
 
 
-def _inputs(spec: ProblemSpec, system: SystemParameters, laws: tuple) -> Inputs:
+def _time_constant(offset, scales, problems: list) -> float:
+    """The offset mechanism's lag T̂ = T Ω from either key (0: ideal mechanism)."""
+    if offset.time_constant is not None and offset.time_constant_s is not None:
+        problems.append("control.offset: give time_constant or time_constant_s, not both")
+        return 0.0
+    if offset.time_constant_s is not None:
+        if scales is None:
+            problems.append(
+                "control.offset.time_constant_s: seconds need the problem's physical scales "
+                "(system.physical or system.scales); or give time_constant (T Ω)"
+            )
+            return 0.0
+        return float(offset.time_constant_s) * scales.rate
+    return float(offset.time_constant or 0.0)
+
+
+def _inputs(spec: ProblemSpec, system: SystemParameters, laws: tuple, time_constant) -> Inputs:
     gains = {**spec.control.offset.model_dump(), **spec.control.tension.model_dump()}
     return feedback_inputs(
         laws,
         gains,
         system,
         saturation=spec.control.offset.saturation,
+        time_constant=time_constant,
         keep_zero_gains=False,
     )

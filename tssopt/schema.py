@@ -181,6 +181,9 @@ class OffsetGainsSpec(_Spec):
     mu_phi: Number = Field(default=0.0, ge=0)
     nu_phi: Number = Field(default=0.0, ge=0)
     saturation: Number = Field(default=0.9, gt=0, lt=1)
+    # The mechanism's first-order lag (docs/optimize.md): T Ω, or T in seconds.
+    time_constant: Number | None = Field(default=None, ge=0)
+    time_constant_s: Number | None = Field(default=None, ge=0)
 
 
 class TensionGainsSpec(_Spec):
@@ -231,6 +234,13 @@ class ConstraintsSpec(_Spec):
     max_tension_N: Number | None = Field(default=None, gt=0)
     max_reel_power: Number | None = Field(default=None, gt=0)
     max_reel_power_W: Number | None = Field(default=None, gt=0)
+    # The sensors' 1σ errors the offset law feeds back: the stroke and speed limits keep
+    # noise_sigmas of the motion they command in reserve (docs/optimize.md).
+    attitude_noise: Number | None = Field(default=None, ge=0)
+    attitude_noise_deg: Number | None = Field(default=None, ge=0)
+    rate_noise: Number | None = Field(default=None, ge=0)
+    rate_noise_deg_s: Number | None = Field(default=None, ge=0)
+    noise_sigmas: Number = Field(default=3.0, gt=0)
 
 
 class BoundarySpec(_Spec):

@@ -45,6 +45,7 @@ from tssopt.compiled import (
     jit_options,
 )
 from tssopt.inputs import Inputs
+from tssopt.kinematics import orbital_rate
 from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
 from tssopt.params import TWO_PI, SystemParameters
 from tssopt.trajectory import Trajectory
@@ -175,15 +176,16 @@ class Progress:
 def _dae(model: TetherArrayModel, inputs: Inputs, method: str) -> dict:
     """The DAE in the segment's own time s = θ - θ_start, θ_start a parameter."""
     layout = model.layout
-    nq = layout.n_coordinates
+    nq, nx = layout.n_coordinates, layout.n_states
     s = ca.SX.sym("s")
-    x = ca.SX.sym("x", layout.n_states)
+    x = ca.SX.sym("x", nx + inputs.mechanism_size(layout))
     z = ca.SX.sym("z", nq)
     system_p = ca.SX.sym("p", layout.n_parameters)
     law_p = ca.SX.sym("law", len(inputs.parameter_values()))
     theta_start = ca.SX.sym("theta_start")
     theta = theta_start + s
     u = inputs.expression(layout, theta, x, law_p)
+    mechanism = _mechanism_rates(layout, inputs, theta, x, law_p, system_p[0])
     parameters = ca.vertcat(system_p, law_p, theta_start)
     if method == "idas-dae":
         return {
@@ -191,19 +193,36 @@ def _dae(model: TetherArrayModel, inputs: Inputs, method: str) -> dict:
             "x": x,
             "z": z,
             "p": parameters,
-            "ode": ca.vertcat(x[nq:], z),
-            "alg": model.residual(theta, x, u, system_p, z),
+            "ode": ca.vertcat(x[nq:nx], z, mechanism),
+            "alg": model.residual(theta, x[:nx], u, system_p, z),
         }
     # Explicit form: an MX graph around the numeric linear solve of M q'' = F.
-    input_function = ca.Function("u", [s, x, parameters], [u])
+    input_function = ca.Function("u", [s, x, parameters], [u, mechanism])
     s_mx = ca.MX.sym("s")
-    x_mx = ca.MX.sym("x", layout.n_states)
+    x_mx = ca.MX.sym("x", x.shape[0])
     p_mx = ca.MX.sym("p", parameters.shape[0])
     theta_mx = p_mx[-1] + s_mx
-    ddq = model.accelerations(
-        theta_mx, x_mx, input_function(s_mx, x_mx, p_mx), p_mx[: layout.n_parameters]
-    )
-    return {"t": s_mx, "x": x_mx, "p": p_mx, "ode": ca.vertcat(x_mx[nq:], ddq)}
+    u_mx, mechanism_mx = input_function(s_mx, x_mx, p_mx)
+    ddq = model.accelerations(theta_mx, x_mx[:nx], u_mx, p_mx[: layout.n_parameters])
+    return {"t": s_mx, "x": x_mx, "p": p_mx, "ode": ca.vertcat(x_mx[nq:nx], ddq, mechanism_mx)}
+
+
+def _mechanism_rates(layout, inputs: Inputs, theta, x, law, eccentricity):
+    """The lagged offset mechanism's w' (empty for an ideal one), as an expression."""
+    if not inputs.lagged:
+        return ca.SX.zeros(0)
+    rate = orbital_rate(theta, eccentricity)
+    return inputs.mechanism_rates(layout, theta, x, law, rate)
+
+
+def mechanism_rate_function(layout, inputs: Inputs) -> ca.Function:
+    """``w'(θ, x, law, e)`` of a lagged mechanism, x the extended state (x, w)."""
+    theta = ca.SX.sym("theta")
+    x = ca.SX.sym("x", layout.n_states + inputs.mechanism_size(layout))
+    law = ca.SX.sym("law", len(inputs.parameter_values()))
+    eccentricity = ca.SX.sym("e")
+    rates = _mechanism_rates(layout, inputs, theta, x, law, eccentricity)
+    return ca.Function("mechanism_rates", [theta, x, law, eccentricity], [rates])
 
 
 _INTEGRATORS = BoundedCache(64)
@@ -222,7 +241,9 @@ def _integrator(model, inputs, grid: tuple, options: IntegratorOptions, initial_
             _dae(model, inputs, options.method),
             0.0,
             list(grid),
-            options.plugin_options(layout.n_states, n_algebraic, initial_rates),
+            options.plugin_options(
+                layout.n_states + inputs.mechanism_size(layout), n_algebraic, initial_rates
+            ),
             jit=jit_options(("-O2",)) if options.jit else None,
             failure="jit compilation failed ({}); running the interpreted functions",
             stacklevel=6,
@@ -321,8 +342,12 @@ class _Run:
                 raise _failure(error, "".join(messages), self.theta[a]) from error
             # IDACalcIC can stall at round-off on stiff tethers; x' = (q', q'') is known
             # exactly, so start from it with an integrator bound to this state.
-            nq = self.model.layout.n_coordinates
-            rates = np.concatenate((x_start[nq:], z_start))
+            layout = self.model.layout
+            nq, nx = layout.n_coordinates, layout.n_states
+            mechanism = mechanism_rate_function(layout, self.inputs)(
+                self.theta[a], x_start, self.law, self.p[0]
+            )
+            rates = np.concatenate((x_start[nq:nx], z_start, np.asarray(mechanism).ravel()))
             started = time.perf_counter()
             integrator = _integrator(self.model, self.inputs, grid, self.options, rates)
             self.build_time += time.perf_counter() - started
@@ -341,8 +366,10 @@ class _Run:
             self.totals[key] += int(stats.get(key, 0))
 
     def accelerations_at(self, theta: float, x: np.ndarray) -> np.ndarray:
-        u = self.inputs.function(self.model.layout)(theta, x, self.law)
-        return np.asarray(self.model.accelerations(theta, x, u, self.p)).ravel()
+        """q'' at the (extended) state x."""
+        layout = self.model.layout
+        u = self.inputs.function(layout)(theta, x, self.law)
+        return np.asarray(self.model.accelerations(theta, x[: layout.n_states], u, self.p)).ravel()
 
 
 def simulate(
@@ -393,7 +420,8 @@ def simulate(
         raise ValueError(f"inputs: {inputs.n_tethers} length laws for {system.n_tethers} tethers")
     started = time.perf_counter()
     run = _Run(model, inputs, options, theta, system.vector(), inputs.parameter_values())
-    run.states.append(x0)
+    # A lagged offset mechanism starts at its nominal position (a = c = 0).
+    run.states.append(np.concatenate((x0, np.zeros(inputs.mechanism_size(layout)))))
 
     status = "success"
     end = theta[-1]
@@ -413,7 +441,8 @@ def simulate(
             elapsed = time.perf_counter() - started
             progress(Progress(theta[b], end, elapsed, run.totals["nsteps"]))
 
-    states = np.vstack(run.states)
+    extended = np.vstack(run.states)
+    states, mechanism = extended[:, : layout.n_states], extended[:, layout.n_states :]
     stats = {
         **run.totals,
         "wall_time": time.perf_counter() - started,
@@ -423,7 +452,14 @@ def simulate(
         "atol": options.atol,
     }
     return sampled_trajectory(
-        system, theta[: len(states)], states, inputs, status=status, message=message, stats=stats
+        system,
+        theta[: len(states)],
+        states,
+        inputs,
+        mechanism=mechanism,
+        status=status,
+        message=message,
+        stats=stats,
     )
 
 
@@ -433,6 +469,7 @@ def sampled_trajectory(
     states: np.ndarray,
     inputs: Inputs,
     *,
+    mechanism: np.ndarray | None = None,
     status: str = "success",
     message: str = "",
     stats: dict | None = None,
@@ -440,13 +477,22 @@ def sampled_trajectory(
     """A :class:`Trajectory` from states at θ: inputs, q'' = M⁻¹F and outputs evaluated there.
 
     Used for simulation results and for the points of a collocation solution alike.
+    ``mechanism`` (N, 4 (n-1)) holds the (a, c) of a lagged offset mechanism at each
+    sample (required when ``inputs`` has one).
     """
     model = build_model(system.n_bodies)
     theta = np.asarray(theta, dtype=float)
     states = np.asarray(states, dtype=float)
     count = theta.size
+    size = inputs.mechanism_size(model.layout)
+    if mechanism is None:
+        if size:
+            raise ValueError("mechanism: a lagged offset mechanism needs its states")
+        mechanism = np.zeros((count, 0))
+    mechanism = np.asarray(mechanism, dtype=float).reshape(count, size)
+    extended = np.hstack((states, mechanism))
     law = inputs.parameter_values()
-    u = np.asarray(inputs.function(model.layout).map(count)(theta[None, :], states.T, law)).T
+    u = np.asarray(inputs.function(model.layout).map(count)(theta[None, :], extended.T, law)).T
     p = system.vector()
     accelerations = np.asarray(model.accelerations.map(count)(theta[None, :], states.T, u.T, p)).T
     return Trajectory(
@@ -456,6 +502,7 @@ def sampled_trajectory(
         states=states,
         accelerations=accelerations,
         inputs=u,
+        mechanism=mechanism,
         outputs=_outputs(model, theta, states, u, p),
         status=status,
         message=message,

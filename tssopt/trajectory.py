@@ -30,6 +30,9 @@ class Trajectory:
         q'' at each sample.
     inputs : numpy.ndarray, shape (N, n_inputs)
         The model input u (lengths, offsets, tension force) at each sample.
+    mechanism : numpy.ndarray, shape (N, 4 (n-1)) or (N, 0)
+        The states of a lagged offset mechanism (a, c of the near and far end of each
+        tether, :class:`tssopt.control.OffsetControl`); no columns for an ideal one.
     outputs : dict of str to numpy.ndarray
         The model outputs (see :class:`tssopt.model.TetherArrayModel`), first axis N.
     status : str
@@ -49,6 +52,7 @@ class Trajectory:
     accelerations: np.ndarray = field(repr=False)
     inputs: np.ndarray = field(repr=False)
     outputs: dict = field(repr=False)
+    mechanism: np.ndarray = field(repr=False, default_factory=lambda: np.zeros((0, 0)))
     status: str
     message: str
     stats: dict = field(repr=False)
@@ -62,6 +66,13 @@ class Trajectory:
     def orbits(self) -> np.ndarray:
         """θ in orbits (θ / 2π)."""
         return self.theta / TWO_PI
+
+    @property
+    def extended_states(self) -> np.ndarray:
+        """(x, w): the states with those of a lagged offset mechanism (if any)."""
+        if self.mechanism.size == 0:
+            return self.states
+        return np.hstack((self.states, self.mechanism))
 
     @property
     def final_state(self) -> np.ndarray:

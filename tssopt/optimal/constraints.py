@@ -13,7 +13,7 @@ import numpy as np
 from tssopt.metrics import spin_threshold
 from tssopt.optimal.settings import OcpSettings
 
-__all__ = ["spin_slack", "spin_slack_squared", "taut_bound", "taut_slack"]
+__all__ = ["noise_reserves", "spin_slack", "spin_slack_squared", "taut_bound", "taut_slack"]
 
 
 def spin_slack(beta, rate, margin: float | None):
@@ -80,3 +80,34 @@ def active_limits(settings: OcpSettings) -> list[tuple[str, str, float, bool, bo
 def actuator_quantity(values: np.ndarray, squared: bool) -> np.ndarray:
     """|quantity| from a point output (the square root of a squared one)."""
     return np.sqrt(np.maximum(values, 0.0)) if squared else np.abs(values)
+
+
+def noise_reserves(gains, settings: OcpSettings, time_constant: float, eccentricity: float):
+    """What sensor noise makes the mechanism move: the stroke and speed kept in reserve.
+
+    The offset law of eq. (17) feeds back measured angles and rates, so the 1σ errors
+    σ_θ (``attitude_noise``) and σ_ω (``rate_noise``, per unit of τ = Ω t) command a
+    random offset of 1σ ``σ_c = sqrt((ν_α σ_θ)² + (μ_α σ_ω/ν)²)`` across the pitch axis
+    and ``σ_a`` (the same with ν_φ, μ_φ) across the roll axis, ν = dθ/dτ at apogee (its
+    smallest, so the reserve holds on the whole orbit). A first-order mechanism of time
+    constant T̂ driven by noise faster than itself moves at ``(command - w)/T̂``: about the
+    command noise over T̂. With k = ``noise_sigmas``:
+
+    - ``offset_stroke``: k sqrt(σ_a² + σ_c²) [L_ref];
+    - ``offset_speed``: k sqrt(σ_a² + σ_c²) / T̂ [L_ref Ω] (infinite for an ideal
+      mechanism, T̂ = 0: it would follow the noise at any speed).
+
+    ``gains`` maps the names of :data:`~tssopt.control.OFFSET_GAINS` to numbers or CasADi
+    expressions; the reserves are then of the same kind. Empty without noise.
+    """
+    attitude = settings.attitude_noise or 0.0
+    rate = settings.rate_noise or 0.0
+    if not attitude and not rate:
+        return {}
+    slowest = (1 - eccentricity) ** 2 / (1 - eccentricity**2) ** 1.5  # ν at apogee
+    rate = rate / slowest
+    pitch = (gains["nu_alpha"] * attitude) ** 2 + (gains["mu_alpha"] * rate) ** 2
+    roll = (gains["nu_phi"] * attitude) ** 2 + (gains["mu_phi"] * rate) ** 2
+    stroke = settings.noise_sigmas * (pitch + roll + 1e-300) ** 0.5
+    speed = stroke / time_constant if time_constant > 0 else float("inf")
+    return {"offset_stroke": stroke, "offset_speed": speed}

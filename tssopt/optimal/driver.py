@@ -401,11 +401,13 @@ def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Tra
 def _collocation_trajectory(problem, manoeuvre, result: CollocationResult) -> Trajectory:
     """The collocation solution at its distinct points, with the model's outputs there."""
     unique, first = np.unique(result.theta, return_index=True)
+    nx = manoeuvre.layout.n_states
     return sampled_trajectory(
         problem.system,
         unique,
-        result.states[first],
+        result.states[first, :nx],
         manoeuvre.inputs(result.profile_laws(), result.gains),
+        mechanism=result.states[first, nx:],
         status="success" if result.success else "failed",
         message=result.status,
     )

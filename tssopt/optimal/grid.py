@@ -170,6 +170,27 @@ def initial_mesh(manoeuvre: Manoeuvre, settings: OcpSettings, guess_rate=None) -
         manoeuvre_points[-1] = end_fraction
     else:
         manoeuvre_points = np.linspace(0.0, end_fraction, active + 1)
+    layer = _initial_layer(manoeuvre.time_constant / manoeuvre.horizon, manoeuvre_points[1])
+    manoeuvre_points = np.concatenate(([0.0], layer, manoeuvre_points[1:]))
     hold_points = np.linspace(end_fraction, 1.0, hold + 1)[1:] if hold else np.zeros(0)
     breakpoints = np.concatenate((manoeuvre_points, hold_points))
-    return Mesh(breakpoints=breakpoints, end=active)
+    return Mesh(breakpoints=breakpoints, end=active + layer.size)
+
+
+def _initial_layer(time_constant: float, first: float) -> np.ndarray:
+    """Breakpoints that resolve a lagged mechanism's start, in fractions of the window.
+
+    The mechanism starts at its nominal position while eq. (17) commands an offset at
+    once, so its states move over a layer of a few time constants T̂: intervals of
+    T̂/4, T̂/2, T̂, 2T̂ ... doubling until they reach the mesh's own first interval.
+    Without them the first interval's local error was 8e-2 on Fig. 5 with T = 1 s.
+    """
+    if time_constant <= 0:
+        return np.zeros(0)
+    points, width = [], 0.25 * time_constant
+    position = width
+    while position < 0.5 * first:
+        points.append(position)
+        width *= 2.0
+        position += width
+    return np.array(points)

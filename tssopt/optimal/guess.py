@@ -53,8 +53,9 @@ def make_guess(
     ----------
     theta : numpy.ndarray, shape (points,)
         :meth:`CollocationGrid.theta` of the mesh.
-    states : numpy.ndarray, shape (points, n_states)
-        Physical states x there (from a simulation, or a previous solution).
+    states : numpy.ndarray, shape (points, manoeuvre.n_states)
+        Physical states x there (from a simulation, or a previous solution), extended by
+        a lagged mechanism's (a, c) if it has one.
     profile : numpy.ndarray, shape (points, 3 n_tethers)
         l0, l0', l0" of every tether there.
     jerk : numpy.ndarray, shape (intervals, n_tethers)
@@ -67,17 +68,19 @@ def make_guess(
     """
     model = manoeuvre.model
     layout = model.layout
+    nx = layout.n_states
     colloc = CollocationGrid.of(mesh, settings).collocation_index
     gain_vector = np.array([gains[name] for name in GAINS])
     thetas = theta[colloc][None, :]
     inputs_law = point_input_function(manoeuvre).map(colloc.size)
     u = np.asarray(inputs_law(thetas, states[colloc].T, profile[colloc].T, gain_vector))
     p = manoeuvre.system.vector()
-    accelerations = np.asarray(model.accelerations.map(colloc.size)(thetas, states[colloc].T, u, p))
+    model_states = states[colloc, :nx].T
+    accelerations = np.asarray(model.accelerations.map(colloc.size)(thetas, model_states, u, p))
     u0 = point_input_function(manoeuvre)(theta[0], states[0], profile[0], gain_vector)
-    start_accelerations = np.asarray(model.accelerations(theta[0], states[0], u0, p)).ravel()
-    forcing = np.asarray(model.forcing.map(colloc.size)(thetas, states[colloc].T, u, p))
-    transform = relative_coordinates(layout)
+    start_accelerations = np.asarray(model.accelerations(theta[0], states[0, :nx], u0, p)).ravel()
+    forcing = np.asarray(model.forcing.map(colloc.size)(thetas, model_states, u, p))
+    transform = relative_coordinates(layout, manoeuvre.mechanism_size)
     outputs = point_outputs(
         manoeuvre,
         settings,
@@ -181,7 +184,7 @@ def initial_guess(kind, manoeuvre, settings, mesh, reference_terms) -> tuple[dic
         raise OptimizationError(
             f"optimize.guess: the IDAS run of the guess failed: {trajectory.message}"
         )
-    states = trajectory.states[inverse]
+    states = trajectory.extended_states[inverse]
     profile = _profile_from_laws(laws, theta)
     jerk = _jerk_of_laws(laws, mesh, manoeuvre.horizon, manoeuvre.theta_start)
     guess = make_guess(

@@ -56,6 +56,9 @@ class Manoeuvre:
         l_j0'(θ_start) of the profile, equal to the initial separation rates l_j'.
     saturation : float
         Offset-control saturation (fraction of r̂).
+    time_constant : float
+        The offset mechanism's lag T̂ = T Ω (0: ideal); with a lag the NLP's state carries
+        the (a, c) of every attachment point too (:attr:`n_states`).
     """
 
     system: SystemParameters
@@ -71,10 +74,26 @@ class Manoeuvre:
     offset_radius: np.ndarray
     initial_rates: np.ndarray
     saturation: float = 0.9
+    time_constant: float = 0.0
 
     @property
     def n_tethers(self) -> int:
         return self.system.n_tethers
+
+    @property
+    def mechanism_size(self) -> int:
+        """Number of mechanism states: (a, c) of both ends of every tether if lagged, else 0."""
+        return 4 * self.n_tethers if self.time_constant > 0 else 0
+
+    @property
+    def n_states(self) -> int:
+        """Length of the extended state (x, w): the model's and the mechanism's."""
+        return self.layout.n_states + self.mechanism_size
+
+    @property
+    def initial_extended_state(self) -> np.ndarray:
+        """(x0, w0): the initial state, the mechanism at its nominal position."""
+        return np.concatenate((self.initial_state, np.zeros(self.mechanism_size)))
 
     @property
     def model(self) -> TetherArrayModel:
@@ -87,7 +106,13 @@ class Manoeuvre:
 
     def inputs(self, lengths: tuple, gains: Mapping[str, float]) -> Inputs:
         """Model inputs with the given length laws and the feedback of eq. (17)."""
-        return feedback_inputs(lengths, gains, self.system, saturation=self.saturation)
+        return feedback_inputs(
+            lengths,
+            gains,
+            self.system,
+            saturation=self.saturation,
+            time_constant=self.time_constant,
+        )
 
     def sine_laws(self) -> tuple:
         """The paper's sine law over the manoeuvre, per tether (the baseline and guess)."""
@@ -144,6 +169,14 @@ def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
                 )
     gains = control_gains(problem.inputs)
     saturation = getattr(problem.inputs.offsets, "saturation", 0.9)
+    time_constant = getattr(problem.inputs.offsets, "time_constant", 0.0)
+    noisy = bool(settings.attitude_noise) or bool(settings.rate_noise)
+    if noisy and settings.max_offset_speed is not None and time_constant == 0:
+        raise OptimizationError(
+            "optimize.constraints.max_offset_speed: with sensor noise (attitude_noise, "
+            "rate_noise) an ideal mechanism would follow the noise at any speed; give the "
+            "mechanism's lag, control.offset.time_constant (or time_constant_s)"
+        )
     system = problem.system
     layout = build_model(system.n_bodies).layout
     # The profile starts at the satellites' separation rate: with the problem's
@@ -171,6 +204,7 @@ def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
         offset_radius=offset_radii(system),
         initial_rates=rates,
         saturation=saturation,
+        time_constant=time_constant,
     )
 
 

@@ -80,8 +80,8 @@ def actuator_summary(report: OptimizationReport, problem: Problem) -> dict:
         entry["baseline"] = report.baseline_actuators.get(name, {}).get("peak")
         limit = entry.get("limit")
         if limit is not None and "resimulated" in entry:
-            entry["margin"] = limit - entry["resimulated"]
-        for key in ("collocation", "resimulated", "baseline", "limit", "margin"):
+            entry["margin"] = limit - entry.get("noise_reserve", 0.0) - entry["resimulated"]
+        for key in ("collocation", "resimulated", "baseline", "limit", "noise_reserve", "margin"):
             if entry.get(key) is not None:
                 entry[f"{key}_si"] = entry[key] * factor
         entry["si_unit"] = si
@@ -192,8 +192,8 @@ def _actuator_lines(actuators: dict) -> list[str]:
         + ")",
         "",
         "| quantity | optimal (collocation) | optimal (re-simulated) | re-sim / colloc. "
-        "| sine law | limit | margin |",
-        "|---|---|---|---|---|---|---|",
+        "| sine law | limit | noise reserve | margin |",
+        "|---|---|---|---|---|---|---|---|",
     ]
 
     def cell(entry, key):
@@ -206,7 +206,8 @@ def _actuator_lines(actuators: dict) -> list[str]:
         lines.append(
             f"| {label} [{entry['si_unit']}] | {cell(entry, 'collocation')} | "
             f"{cell(entry, 'resimulated')} | {'—' if ratio is None else f'{ratio:.3g}'} | "
-            f"{cell(entry, 'baseline')} | {cell(entry, 'limit')} | {cell(entry, 'margin')} |"
+            f"{cell(entry, 'baseline')} | {cell(entry, 'limit')} | "
+            f"{cell(entry, 'noise_reserve')} | {cell(entry, 'margin')} |"
         )
     return lines
 

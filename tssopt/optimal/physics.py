@@ -58,9 +58,13 @@ POINT_OUTPUTS = (
 
 
 # --- the linear change to relative pitch ------------------------------------------------
-def relative_coordinates(layout: Layout) -> np.ndarray:
-    """T with y = T x: α_i -> χ_i = α_i - β_j(i) (and the same for the rates)."""
-    transform = np.eye(layout.n_states)
+def relative_coordinates(layout: Layout, mechanism: int = 0) -> np.ndarray:
+    """T with y = T x: α_i -> χ_i = α_i - β_j(i) (and the same for the rates).
+
+    ``mechanism`` states of a lagged offset mechanism, after the model's, stay as they
+    are (the identity block of T).
+    """
+    transform = np.eye(layout.n_states + mechanism)
     for i in range(layout.n_bodies):
         beta = layout.beta(layout.chi_tether(i))
         for offset in (0, layout.n_coordinates):
@@ -68,9 +72,17 @@ def relative_coordinates(layout: Layout) -> np.ndarray:
     return transform
 
 
-def relative_state_names(layout: Layout) -> list[str]:
-    """Names of the components of y = T x (chi_i, dchi_i in place of alpha_i, dalpha_i)."""
-    return [name.replace("alpha", "chi") for name in layout.state_names]
+def relative_state_names(layout: Layout, mechanism: int = 0) -> list[str]:
+    """Names of the components of y = T x (chi_i, dchi_i in place of alpha_i, dalpha_i).
+
+    A lagged mechanism's states follow, named as the inputs they set (``a_1_1`` ...).
+    """
+    names = [name.replace("alpha", "chi") for name in layout.state_names]
+    if mechanism:
+        names += [
+            name for name in layout.input_names if name[0] in "ac" and not name.startswith("Q")
+        ]
+    return names
 
 
 def attitude_components(layout: Layout) -> list[tuple[int, str]]:
@@ -109,22 +121,38 @@ def collocation_inputs(manoeuvre: Manoeuvre) -> Inputs:
     return manoeuvre.inputs(lengths, dict.fromkeys(GAINS, 0.0))
 
 
-def _point_input(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
-    """u at a point: lengths (l0, l0') from the profile states, eq. (17) with ``gains``."""
+def _point_parameters(manoeuvre: Manoeuvre, profile, gains) -> tuple[Inputs, ca.SX]:
+    """The point's inputs and their parameters: lengths (l0, l0') from the profile."""
     inputs = collocation_inputs(manoeuvre)
     lengths = []
     for j in range(manoeuvre.n_tethers):
         lengths += [profile[3 * j], profile[3 * j + 1]]
-    parameters = feedback_parameters(inputs, lengths, gains)
+    return inputs, feedback_parameters(inputs, lengths, gains)
+
+
+def _point_input(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
+    """u at a point (x extended by a lagged mechanism's states), eq. (17) with ``gains``."""
+    inputs, parameters = _point_parameters(manoeuvre, profile, gains)
     return inputs.expression(manoeuvre.layout, theta, x, parameters)
 
 
+def _mechanism_rates(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
+    """w' of a lagged mechanism at the extended state x (empty for an ideal one)."""
+    if not manoeuvre.mechanism_size:
+        return ca.SX.zeros(0)
+    inputs, parameters = _point_parameters(manoeuvre, profile, gains)
+    rate = orbital_rate(theta, manoeuvre.system.eccentricity)
+    return inputs.mechanism_rates(manoeuvre.layout, theta, x, parameters, rate)
+
+
 def point_input_function(manoeuvre: Manoeuvre) -> ca.Function:
-    """``u(theta, x, profile, gains)``: the model input at a point, as a Function."""
-    layout = manoeuvre.layout
+    """``u(theta, x, profile, gains)``: the model input at a point, as a Function.
+
+    x is the extended state (x, w) when the mechanism has a lag.
+    """
     theta = ca.SX.sym("theta")
-    x = ca.SX.sym("x", layout.n_states)
-    profile = ca.SX.sym("profile", 3 * layout.n_tethers)
+    x = ca.SX.sym("x", manoeuvre.n_states)
+    profile = ca.SX.sym("profile", 3 * manoeuvre.n_tethers)
     gains = ca.SX.sym("gains", len(GAINS))
     u = _point_input(manoeuvre, theta, x, profile, gains)
     return ca.Function("profile_inputs", [theta, x, profile, gains], [u])
@@ -189,6 +217,7 @@ def point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
         manoeuvre.system.attachment_array.tobytes(),
         manoeuvre.offset_radius.tobytes(),
         manoeuvre.saturation,
+        manoeuvre.time_constant,
         settings.spin_margin,
         tuple(sorted(settings.attitude_weights.items())),
     )
@@ -199,16 +228,18 @@ def _build_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Fun
     system = manoeuvre.system
     model = manoeuvre.model
     layout = model.layout
-    nq, nt = layout.n_coordinates, layout.n_tethers
-    transform = relative_coordinates(layout)
+    nq, nx, nt = layout.n_coordinates, layout.n_states, layout.n_tethers
+    transform = relative_coordinates(layout, manoeuvre.mechanism_size)
     inverse = np.linalg.inv(transform)
     theta = ca.SX.sym("theta")
-    y = ca.SX.sym("y", layout.n_states)
+    y = ca.SX.sym("y", manoeuvre.n_states)
     z = ca.SX.sym("z", nq)
     profile = ca.SX.sym("profile", 3 * nt)
     gains = ca.SX.sym("gains", len(GAINS))
-    x = ca.mtimes(ca.DM(inverse), y)
-    u = _point_input(manoeuvre, theta, x, profile, gains)
+    extended = ca.mtimes(ca.DM(inverse), y)
+    x = extended[:nx]
+    u = _point_input(manoeuvre, theta, extended, profile, gains)
+    mechanism = _mechanism_rates(manoeuvre, theta, extended, profile, gains)
     p = ca.DM(system.vector())
     residual = model.residual(theta, x, u, p, z)
     outputs = model.outputs(theta, x, u, p)
@@ -223,9 +254,9 @@ def _build_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Fun
     attitude = 0
     for index, name in attitude_components(layout):
         attitude += angle_weight[name] * y[index] ** 2
-    # Offset motion: |d(a, c)/dθ|² along the motion, x' = (q', z).
+    # Offset motion: |d(a, c)/dθ|² along the motion, x' = (q', z, w').
     moving = _offset_coordinates(layout, u)
-    velocity = ca.vertcat(x[nq:], z)
+    velocity = ca.vertcat(x[nq:], z, mechanism)
     ydot = ca.mtimes(ca.DM(transform), velocity)
     offset_rate = ca.jtimes(moving, y, ydot)
     actuators = _actuators(manoeuvre, theta, x, y, ydot, u, tension_values)

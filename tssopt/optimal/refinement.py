@@ -21,6 +21,7 @@ from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.nlp import CollocationResult
 from tssopt.optimal.physics import relative_coordinates
 from tssopt.optimal.settings import OcpSettings
+from tssopt.simulate import mechanism_rate_function
 
 __all__ = ["interval_errors", "refine_mesh", "restarted_states"]
 
@@ -50,20 +51,21 @@ def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) 
 def _build_interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool):
     model = build_model(n_bodies)
     layout = model.layout
-    nq = layout.n_coordinates
-    x = ca.MX.sym("x", layout.n_states)
+    nq, nx = layout.n_coordinates, layout.n_states
+    x = ca.MX.sym("x", nx + inputs.mechanism_size(layout))
     s = ca.MX.sym("s")
     start, width = ca.MX.sym("start"), ca.MX.sym("width")
     law = ca.MX.sym("law", inputs.parameter_values().size)
     system = ca.MX.sym("system", layout.n_parameters)
     theta = start + s * width
     u = inputs.function(layout)(theta, x, law)
-    z = model.accelerations(theta, x, u, system)
+    z = model.accelerations(theta, x[:nx], u, system)
+    mechanism = mechanism_rate_function(layout, inputs)(theta, x, law, system[0])
     dae = {
         "x": x,
         "t": s,
         "p": ca.vertcat(start, width, law, system),
-        "ode": width * ca.vertcat(x[nq:], z),
+        "ode": width * ca.vertcat(x[nq:nx], z, mechanism),
     }
     options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
     compiled = jit and n_bodies <= COMPILED_INTERVAL_BODIES
@@ -106,7 +108,7 @@ def interval_errors(
     first = np.arange(N) * (d + 1)
     integrated = restarted_states(result, manoeuvre, settings, np.arange(N), np.ones(N), rtol=rtol)
     ends = result.states[first + d + 1]  # the next interval's start (continuity)
-    transform = relative_coordinates(layout)
+    transform = relative_coordinates(layout, manoeuvre.mechanism_size)
     error = (integrated - ends) @ transform.T
     scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
     return np.max(np.abs(error) / scale, axis=1)
@@ -138,8 +140,9 @@ def restarted_states(
 
     Returns
     -------
-    numpy.ndarray, shape (M, n_states)
-        Physical states x, integrated by CVODES with the solution's profile and gains.
+    numpy.ndarray, shape (M, manoeuvre.n_states)
+        Physical states x (extended by a lagged mechanism's), integrated by CVODES with
+        the solution's profile and gains.
     """
     layout = manoeuvre.layout
     N = result.mesh.intervals

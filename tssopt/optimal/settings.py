@@ -66,6 +66,10 @@ class OcpSettings:
     ``max_offset_stroke`` the largest displacement of an attachment point from its
     nominal place [L_ref]; ``max_offset_speed`` its largest speed [L_ref Ω]; ``max_tension``
     [m2 L_ref Ω²]; ``max_reel_power`` the largest |T dl0/dt| [m2 L_ref² Ω³].
+    ``attitude_noise`` [rad] and ``rate_noise`` [rad per unit of τ = Ω t] are the 1σ errors
+    of the attitude and rate the offset law feeds back: the stroke and speed limits keep
+    ``noise_sigmas`` σ of the motion they command in reserve
+    (:func:`~tssopt.optimal.constraints.noise_reserves`).
 
     Raises
     ------
@@ -93,6 +97,9 @@ class OcpSettings:
     max_offset_speed: float | None = None
     max_tension: float | None = None
     max_reel_power: float | None = None
+    attitude_noise: float | None = None
+    rate_noise: float | None = None
+    noise_sigmas: float = 3.0
     initial_rate: float | str | None = "law"
     initial_acceleration: float | None = 0.0
     final_rate: float | None = 0.0
@@ -137,6 +144,19 @@ class OcpSettings:
                 problems.append(f"optimize.objective.{name}: unknown term; allowed: {allowed}")
             elif weight < 0:
                 problems.append(f"optimize.objective.{name}: {weight!r} must be >= 0")
+        for name in ("attitude_noise", "rate_noise"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value >= 0):
+                problems.append(f"optimize.constraints.{name}: {value!r} must be >= 0")
+        if not (math.isfinite(self.noise_sigmas) and self.noise_sigmas > 0):
+            problems.append(f"optimize.constraints.noise_sigmas: {self.noise_sigmas!r} must be > 0")
+        noisy = bool(self.attitude_noise) or bool(self.rate_noise)
+        if noisy and self.max_offset_stroke is None and self.max_offset_speed is None:
+            problems.append(
+                "optimize.constraints: sensor noise (attitude_noise, rate_noise) is kept in "
+                "reserve in the offset stroke and speed limits; give max_offset_stroke or "
+                "max_offset_speed"
+            )
         if not any(self.weights.values()):
             problems.append("optimize.objective: every weight is zero; give at least one term")
         if self.weights.get("spin") and self.target_spin_rate is None:
@@ -208,6 +228,29 @@ LIMIT_KEYS = {
     "max_tension": ("max_tension_N", "force"),
     "max_reel_power": ("max_reel_power_W", "power"),
 }
+
+
+def _noise(constraints, scales: ReferenceScales | None, problems: list) -> dict:
+    """The sensors' 1σ errors: attitude [rad], rate [per unit τ], from either form of key."""
+    noise = {"noise_sigmas": constraints.noise_sigmas}
+    pairs = {"attitude_noise": "attitude_noise_deg", "rate_noise": "rate_noise_deg_s"}
+    for key, si_key in pairs.items():
+        value, si_value = getattr(constraints, key), getattr(constraints, si_key)
+        if value is not None and si_value is not None:
+            problems.append(f"optimize.constraints: give {key} or {si_key}, not both")
+        elif si_value is not None and key == "attitude_noise":
+            value = math.radians(si_value)
+        elif si_value is not None:
+            if scales is None:
+                problems.append(
+                    f"optimize.constraints.{si_key}: SI units need the problem's physical "
+                    f"scales (system.physical or system.scales); or give {key} (rad per "
+                    "unit of Ω t)"
+                )
+            else:
+                value = math.radians(si_value) / scales.rate
+        noise[key] = value
+    return noise
 
 
 def _limits(constraints, scales: ReferenceScales | None, problems: list) -> dict:
@@ -284,10 +327,12 @@ def settings_from_spec(
             f"optimize.guess: {spec.guess!r} is neither sine, smooth nor a readable profile file"
         )
     limits = _limits(constraints, scales, problems)
+    noise = _noise(constraints, scales, problems)
     problems += solver_option_problems(spec.solver)
     try:
         settings = OcpSettings(
             **limits,
+            **noise,
             free_profile="profile" in free,
             free_offset_gains="offset_gains" in free,
             free_tension_gains="tension_gains" in free,

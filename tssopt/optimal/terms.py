@@ -54,7 +54,7 @@ def trajectory_terms(
     attitude = outputs["attitude"].ravel()
     motion = outputs["offset_motion"].ravel()
     final = terminal_terms(layout, settings.target_spin_rate)(
-        y=relative[:, -1], profile=profile[-1]
+        y=relative[: layout.n_states, -1], profile=profile[-1]
     )
     peak = peak_attitude(layout, relative, settings.attitude_weights)
     # Trapezoids: the samples are not evenly spaced (collocation points are merged in).
@@ -78,7 +78,8 @@ def _window_outputs(trajectory, manoeuvre, settings, gains, window):
     for j in range(layout.n_tethers):
         profile[:, 3 * j] = trajectory.input(f"l0_{j + 1}")[inside]
         profile[:, 3 * j + 1] = trajectory.input(f"dl0_{j + 1}")[inside]
-    relative = relative_coordinates(layout) @ trajectory.states[inside].T
+    transform = relative_coordinates(layout, manoeuvre.mechanism_size)
+    relative = transform @ trajectory.extended_states[inside].T
     outputs = point_outputs(
         manoeuvre,
         settings,

@@ -26,7 +26,7 @@ import numpy as np
 from tssopt.compiled import BoundedCache, compile_function, error_line
 from tssopt.control import GAINS
 from tssopt.optimal.assembly import PointMap, sparse_matrix
-from tssopt.optimal.constraints import active_limits, taut_bound
+from tssopt.optimal.constraints import active_limits, noise_reserves, taut_bound
 from tssopt.optimal.grid import CollocationGrid, Mesh
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.physics import (
@@ -88,6 +88,7 @@ def _nlp_point_key(manoeuvre: Manoeuvre, settings: OcpSettings) -> tuple:
         manoeuvre.horizon,
         manoeuvre.offset_radius.tobytes(),
         manoeuvre.saturation,
+        manoeuvre.time_constant,
         tuple(sorted(manoeuvre.gains.items())),
         settings.free_gains,
         settings.free_duration,
@@ -96,6 +97,7 @@ def _nlp_point_key(manoeuvre: Manoeuvre, settings: OcpSettings) -> tuple:
         tuple(sorted(settings.attitude_weights.items())),
         settings.jit,
         tuple(active_limits(settings)),
+        (settings.attitude_noise, settings.rate_noise, settings.noise_sigmas),
     )
 
 
@@ -121,7 +123,7 @@ def nlp_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
 
 def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
     layout = manoeuvre.layout
-    nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
+    nx, nq, nt = manoeuvre.n_states, layout.n_coordinates, layout.n_tethers
     free_gains = settings.free_gains
     ng, nT = len(free_gains), int(settings.free_duration)
     physics = point_function(manoeuvre, settings)
@@ -169,8 +171,18 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
         "offset_motion": window * out["offset_motion"],
         "effort": window * ca.sumsqr(jerk),
     }
+    gain_values = {name: gains[k] for k, name in enumerate(GAINS)}
+    reserves = noise_reserves(
+        gain_values, settings, manoeuvre.time_constant, manoeuvre.system.eccentricity
+    )
     for name, output, limit, squared, _ in active_limits(settings):
-        blocks[name] = out[output] / (limit**2 if squared else limit)
+        if name in reserves:
+            # |quantity| + the noise's reserve <= limit; the root smoothed by 1e-3 limit
+            # (a conservative 0.05 % where the quantity is near its limit).
+            root = ca.sqrt(out[output] + (1e-3 * limit) ** 2)
+            blocks[name] = (root + reserves[name]) / limit
+        else:
+            blocks[name] = out[output] / (limit**2 if squared else limit)
     offsets, position = {}, 0
     for name, block in blocks.items():
         offsets[name] = position
@@ -207,7 +219,7 @@ def _scaled_terminal_function(layout, settings: OcpSettings, nominal: dict) -> c
     Hessian of their weighted sum."""
     nx, nt = layout.n_states, layout.n_tethers
     v = ca.SX.sym("end", nx + 3 * nt)
-    y = v[:nx] * ca.DM(nominal["y"])
+    y = v[:nx] * ca.DM(nominal["y"][:nx])
     profile = v[nx:] * ca.DM(nominal["p"])
     end = terminal_terms(layout, settings.target_spin_rate)(y=y, profile=profile)
     terms = ca.vertcat(end["residual"], end["spin"])
@@ -237,7 +249,7 @@ class Transcription:
         self.manoeuvre, self.settings, self.mesh = manoeuvre, settings, mesh
         self.layout = manoeuvre.layout
         self.grid = CollocationGrid.of(mesh, settings)
-        self.transform = relative_coordinates(self.layout)
+        self.transform = relative_coordinates(self.layout, manoeuvre.mechanism_size)
         self.inverse = np.linalg.inv(self.transform)
         self.free_gains = settings.free_gains
         self._add_variables()
@@ -255,7 +267,7 @@ class Transcription:
     # -- variables ---------------------------------------------------------------------
     def _add_variables(self) -> None:
         layout, settings, grid = self.layout, self.settings, self.grid
-        nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
+        nx, nq, nt = self.manoeuvre.n_states, layout.n_coordinates, layout.n_tethers
         N, d = grid.intervals, grid.degree
         self.variables = _variable_layout(
             [
@@ -277,7 +289,7 @@ class Transcription:
     def _map_points(self) -> None:
         """Which variables every collocation point reads, and its outputs o as MX."""
         layout, grid, index = self.layout, self.grid, self.variables.index
-        nx, nq, nt = layout.n_states, layout.n_coordinates, layout.n_tethers
+        nx, nq, nt = self.manoeuvre.n_states, layout.n_coordinates, layout.n_tethers
         d = grid.degree
         ng, nT = len(self.free_gains), int(self.settings.free_duration)
         self.n_collocation = grid.collocation_index.size
@@ -346,7 +358,7 @@ class Transcription:
         C, d, index = grid.differentiation, grid.degree, self.variables.index
         widths = mesh.widths
         no, out = self.points.n_outputs, self._nlp_point["offsets"]
-        nx, nt = self.layout.n_states, self.layout.n_tethers
+        nx, nt = self.manoeuvre.n_states, self.layout.n_tethers
         for block, height in (("Y", nx), ("P", 3 * nt)):
             target = "ydot" if block == "Y" else "pdot"
             for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
@@ -362,7 +374,7 @@ class Transcription:
         """Σ_m D[m] x_m = x at the next interval's start."""
         grid, settings, mesh = self.grid, self.settings, self.mesh
         D, d, index = grid.continuity, grid.degree, self.variables.index
-        nx, nt = self.layout.n_states, self.layout.n_tethers
+        nx, nt = self.manoeuvre.n_states, self.layout.n_tethers
         for block, height in (("Y", nx), ("P", 3 * nt)):
             intervals = grid.intervals if block == "Y" else mesh.end if settings.free_profile else 0
             for k in range(intervals):
@@ -543,7 +555,7 @@ class Transcription:
         """Nominal value of every variable and constraint group, from the guess."""
         layout = self.layout
         y = guess["y"]
-        floor_y = np.full(layout.n_states, 1e-6)
+        floor_y = np.full(self.manoeuvre.n_states, 1e-6)
         for j in range(layout.n_tethers):
             floor_y[layout.length(j)] = 1.0
             floor_y[layout.rate(layout.length(j))] = 1e-3
@@ -636,7 +648,7 @@ class Transcription:
                 lbw[flat] = low / w_scale[flat] if low is not None else -np.inf
                 ubw[flat] = high / w_scale[flat] if high is not None else np.inf
 
-        y0 = self.transform @ manoeuvre.initial_state
+        y0 = self.transform @ manoeuvre.initial_extended_state
         for row, value in enumerate(y0):
             fix("Y", row, 0, value)
         d = settings.degree

@@ -16,6 +16,7 @@ from tssopt.metrics import spin_margin
 from tssopt.optimal.constraints import (
     LIMITS,
     active_limits,
+    noise_reserves,
     spin_slack,
     taut_bound,
     taut_slack,
@@ -50,14 +51,14 @@ def verify(
     rows = [position[t] for t in collocation.theta if t in position]
     # Compared in relative coordinates (χ, not α = χ + β), each state over its largest
     # magnitude in the collocation solution (at least 1e-6).
-    transform = relative_coordinates(layout)
-    simulated = optimal.states[rows] @ transform.T
-    colocated = collocation.states[: len(rows)] @ transform.T
+    transform = relative_coordinates(layout, manoeuvre.mechanism_size)
+    simulated = optimal.extended_states[rows] @ transform.T
+    colocated = collocation.extended_states[: len(rows)] @ transform.T
     scale = np.maximum(np.max(np.abs(colocated), axis=0), 1e-6)
     absolute = np.abs(simulated - colocated)
     difference = absolute / scale
     worst = np.unravel_index(np.argmax(difference), difference.shape)
-    names = relative_state_names(layout)
+    names = relative_state_names(layout, manoeuvre.mechanism_size)
     window_end = manoeuvre.theta_start + result.window
     inside = optimal.theta <= window_end + 1e-9
     checks = {}
@@ -104,12 +105,13 @@ def verify(
     actuators = _actuator_comparison(result, collocation, optimal, manoeuvre, settings)
     for name, _, limit, _, _ in active_limits(settings):
         peak = actuators[name]["resimulated"]
+        reserve = actuators[name].get("noise_reserve", 0.0)
         tolerance = 1e-2 * limit
         checks[name] = {
-            "min_slack": limit - peak,
+            "min_slack": limit - reserve - peak,
             "theta": actuators[name]["theta"],
             "tolerance": tolerance,
-            "holds": bool(peak <= limit + tolerance),
+            "holds": bool(peak + reserve <= limit + tolerance),
         }
     return {
         "actuators": actuators,
@@ -135,6 +137,9 @@ def _actuator_comparison(result, collocation, optimal, manoeuvre, settings) -> d
     """
     collocated = actuator_peaks(collocation, manoeuvre, settings, result.gains, result.window)
     replayed = actuator_peaks(optimal, manoeuvre, settings, result.gains, result.window)
+    reserves = noise_reserves(
+        result.gains, settings, manoeuvre.time_constant, manoeuvre.system.eccentricity
+    )
     comparison = {}
     for name in LIMITS:
         low, high = collocated[name]["peak"], replayed[name]["peak"]
@@ -145,6 +150,8 @@ def _actuator_comparison(result, collocation, optimal, manoeuvre, settings) -> d
             "ratio": high / low if low > 0 else float("inf") if high > 0 else 1.0,
             "limit": getattr(settings, LIMITS[name][0]),
         }
+        if name in reserves:
+            comparison[name]["noise_reserve"] = float(reserves[name])
     return comparison
 
 

@@ -1,0 +1,168 @@
+"""The offset mechanism's first-order lag: its law, its limit and its problem keys."""
+
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from tssopt.cli import main
+from tssopt.kinematics import orbital_rate
+from tssopt.model import Layout
+from tssopt.optimal.constraints import noise_reserves
+from tssopt.optimal.settings import OcpSettings
+from tssopt.problem import ProblemError, load_problem
+from tssopt.simulate import IntegratorOptions, simulate
+
+PROBLEMS = Path(__file__).parent.parent / "problems"
+FIG5 = PROBLEMS / "fig5.yaml"
+OPTIONS = IntegratorOptions(rtol=1e-10, atol=1e-12)
+
+
+def _run(overrides, orbits=0.02, samples=801):
+    problem = load_problem(FIG5, overrides)
+    theta = problem.theta_start + np.linspace(0.0, 2 * np.pi * orbits, samples)
+    trajectory = simulate(
+        problem.system, problem.initial_state(), theta, inputs=problem.inputs, options=OPTIONS
+    )
+    assert trajectory.success, trajectory.message
+    return problem, trajectory
+
+
+def _commanded(problem, trajectory):
+    """(a, c) that eq. (17) commands at every sample of the run (N, 4)."""
+    offsets = problem.inputs.offsets
+    layout = trajectory.layout
+    x = ca.SX.sym("x", layout.n_states)
+    params = ca.SX.sym("p", offsets.parameter_values().size)
+    command = ca.Function("command", [x, params], [offsets.commanded(layout, 0.0, x, params)])
+    values = command.map(trajectory.theta.size)(trajectory.states.T, offsets.parameter_values())
+    return np.asarray(values).T
+
+
+def test_lagged_offsets_obey_the_first_order_law_on_an_eccentric_orbit():
+    """T̂ dw/dτ = w_cmd - w, i.e. dw/dθ = (w_cmd - w) / (T̂ ν(θ)), sample by sample (e = 0.05,
+    so ν varies), from w = 0 at the start; the inputs u are those offsets."""
+    time_constant = 0.0055  # 5 s at Ω = 0.0011 rad/s
+    problem, run = _run([f"control.offset.time_constant={time_constant}"])
+    w, theta = run.mechanism, run.theta
+    assert w.shape == (theta.size, 4)
+    np.testing.assert_array_equal(w[0], 0.0)
+    command = _commanded(problem, run)
+    rate = np.asarray(orbital_rate(theta, problem.system.eccentricity), dtype=float).ravel()
+    expected = (command - w) / (time_constant * rate[:, None])
+    # Central differences on the 801 samples (h = 1.6e-4 rad, h/T̂ = 0.03).
+    measured = np.gradient(w, theta, axis=0, edge_order=2)
+    inner = slice(2, -2)
+    scale = np.max(np.abs(expected[inner]))
+    assert scale > 0.05  # the mechanism moves (initial rates 0.001 with μα = 0.2)
+    np.testing.assert_allclose(measured[inner], expected[inner], atol=2e-3 * scale)
+    # The model's attachment points are the mechanism's (a, c), with b = ±sqrt(r̂² - a² - c²).
+    layout = run.layout
+    for k, name in enumerate(("a_1_1", "c_1_1", "a_2_1", "c_2_1")):
+        np.testing.assert_array_equal(run.input(name), w[:, k])
+    b_near = run.input("b_1_1")
+    np.testing.assert_allclose(b_near**2 + w[:, 0] ** 2 + w[:, 1] ** 2, 4.0, rtol=1e-14)
+    assert layout.n_states == run.states.shape[1]
+
+
+def test_a_fast_mechanism_converges_to_the_ideal_one_linearly_in_its_time_constant():
+    """The lag's effect on the attitude is O(T̂): ten times faster, ten times closer."""
+    _, ideal = _run([])
+    differences = []
+    for time_constant in (1e-4, 1e-5):
+        _, lagged = _run([f"control.offset.time_constant={time_constant}"])
+        differences.append(np.max(np.abs(lagged.outputs["chi"] - ideal.outputs["chi"])))
+    peak = np.max(np.abs(ideal.outputs["chi"]))
+    assert differences[0] < 0.05 * peak, (differences, peak)
+    assert differences[0] / differences[1] == pytest.approx(10.0, rel=0.15), differences
+
+
+def test_time_constant_in_seconds_uses_the_problem_scales():
+    problem = load_problem(PROBLEMS / "retrieve_e005.yaml", ["control.offset.time_constant_s=5"])
+    assert problem.inputs.offsets.time_constant == pytest.approx(5 * 0.0011, rel=1e-12)
+    assert problem.inputs.lagged and problem.inputs.mechanism_size(Layout(2)) == 4
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (
+            ["control.offset.time_constant=1e-3", "control.offset.time_constant_s=1"],
+            "give time_constant or time_constant_s, not both",
+        ),
+        (["control.offset.time_constant=-1"], "control.offset.time_constant"),
+        (["control.offset.time_constant_s=1"], "time_constant_s: seconds need"),
+    ],
+)
+def test_bad_time_constants_are_refused_naming_the_key(overrides, message):
+    # fig5.yaml states no physical scales, so seconds cannot be converted.
+    with pytest.raises(ProblemError, match=message):
+        load_problem(FIG5, overrides)
+
+
+# --- sensor noise kept in reserve by the stroke and speed limits --------------------------
+def test_noise_reserves_are_the_commanded_noise_and_its_speed_through_the_lag():
+    """σ_c = sqrt((ν_α σ_θ)² + (μ_α σ_ω/ν)²), σ_a the same in roll, ν = dθ/dτ at apogee;
+    stroke k sqrt(σ_a² + σ_c²), speed that over T̂."""
+    settings = OcpSettings(
+        attitude_noise=1e-4, rate_noise=2e-3, noise_sigmas=3.0, max_offset_speed=1.0
+    )
+    gains = {"mu_alpha": 0.5, "nu_alpha": 4.0, "mu_phi": 0.1, "nu_phi": 20.0}
+    e, time_constant = 0.05, 0.002
+    apogee = (1 - e) ** 2 / (1 - e**2) ** 1.5
+    pitch = np.hypot(4.0 * 1e-4, 0.5 * 2e-3 / apogee)
+    roll = np.hypot(20.0 * 1e-4, 0.1 * 2e-3 / apogee)
+    reserves = noise_reserves(gains, settings, time_constant, e)
+    assert reserves["offset_stroke"] == pytest.approx(3.0 * np.hypot(pitch, roll), rel=1e-12)
+    assert reserves["offset_speed"] == pytest.approx(
+        reserves["offset_stroke"] / time_constant, rel=1e-12
+    )
+    assert noise_reserves(gains, OcpSettings(), time_constant, e) == {}
+    ideal = noise_reserves(gains, settings, 0.0, e)
+    assert ideal["offset_speed"] == float("inf")
+
+
+def test_noise_in_degrees_is_converted_and_bad_noise_is_refused():
+    problem = load_problem(
+        PROBLEMS / "retrieve_e005.yaml",
+        [
+            "control.offset.time_constant_s=2",
+            "optimize.constraints.attitude_noise_deg=0.005",
+            "optimize.constraints.rate_noise_deg_s=5e-5",
+        ],
+    )
+    settings = problem.optimize
+    assert settings.attitude_noise == pytest.approx(np.radians(0.005), rel=1e-12)
+    assert settings.rate_noise == pytest.approx(np.radians(5e-5) / 0.0011, rel=1e-12)
+    with pytest.raises(ProblemError, match="rate_noise_deg_s: SI units need"):
+        load_problem(FIG5, ["optimize.constraints.rate_noise_deg_s=5e-5"])
+    with pytest.raises(ProblemError, match="give attitude_noise or attitude_noise_deg"):
+        load_problem(
+            FIG5,
+            [
+                "optimize.constraints.attitude_noise=1e-4",
+                "optimize.constraints.attitude_noise_deg=0.005",
+            ],
+        )
+    with pytest.raises(ProblemError, match="give max_offset_stroke or max_offset_speed"):
+        load_problem(FIG5, ["optimize.constraints.attitude_noise=1e-4"])
+
+
+def test_noise_with_a_speed_limit_and_an_ideal_mechanism_is_refused_before_solving(
+    tmp_path, capsys
+):
+    out = tmp_path / "out"
+    code = main(
+        [
+            "solve",
+            str(PROBLEMS / "retrieve_e005.yaml"),
+            "-o",
+            str(out),
+            "-q",
+            "--set=optimize.constraints.attitude_noise_deg=0.005",
+        ]
+    )
+    assert code == 2
+    error = capsys.readouterr().err
+    assert "control.offset.time_constant" in error and "any speed" in error
