@@ -5,13 +5,15 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
+from scipy.ndimage import uniform_filter1d
 
 from tssopt.cli import main
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
+from tssopt.optimal.modes import least_damped_mode
 from tssopt.optimal.settings import OcpSettings
-from tssopt.problem import ProblemError, load_problem
+from tssopt.problem import ProblemError, load_problem, parse_problem, read_mapping
 from tssopt.simulate import IntegratorOptions, simulate
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
@@ -166,3 +168,62 @@ def test_noise_with_a_speed_limit_and_an_ideal_mechanism_is_refused_before_solvi
     assert code == 2
     error = capsys.readouterr().err
     assert "control.offset.time_constant" in error and "any speed" in error
+
+
+# --- the closed loop's modes ----------------------------------------------------------------
+def _held_problem(time_constant_s: float, gains: dict):
+    """retrieve_e005's satellites on a circular orbit with the length held at 1000: a
+    time-invariant closed loop, so its eigenvalues are exact for all time."""
+    data = read_mapping(PROBLEMS / "retrieve_e005.yaml")
+    data["orbit"] = {"e": 0.0}
+    data["tethers"] = [{"law": "constant", "length": 1000.0}]
+    data["control"]["offset"] = {**gains, "time_constant_s": time_constant_s}
+    data.pop("optimize")
+    return parse_problem(data, base=PROBLEMS)
+
+
+def _growth_and_frequency(theta, signal, period):
+    """Exponential rate of an oscillation's peaks and its rate [rad per rad] in a run.
+
+    The slow libration is taken out by a moving average over one period of the mode;
+    the peaks of what is left after θ = 0.05 (the faster modes have died) are fitted.
+    """
+    width = round(float(period / (theta[1] - theta[0])))
+    left = np.abs(signal - uniform_filter1d(signal, width, mode="nearest"))
+    peaks = np.flatnonzero((left[1:-1] > left[:-2]) & (left[1:-1] >= left[2:])) + 1
+    peaks = peaks[(theta[peaks] > 0.05) & (theta[peaks] < theta[-1] - period)]
+    growth = np.polyfit(theta[peaks], np.log(left[peaks]), 1)[0]
+    return growth, np.pi / np.median(np.diff(theta[peaks]))  # |peaks| twice a period
+
+
+@pytest.mark.parametrize(
+    "gains",
+    [
+        {"mu_alpha": 0.05, "nu_alpha": 10.0, "mu_phi": 0.463, "nu_phi": 8.76},
+        {"mu_alpha": 0.2, "nu_alpha": 1.0, "mu_phi": 0.05, "nu_phi": 5.0},
+    ],
+    ids=["an optimum's gains: unstable", "the paper's gains: lightly damped"],
+)
+def test_the_least_damped_mode_is_what_the_simulation_shows(gains):
+    """The least damped eigenvalue of the linearised closed loop (5 s lag) against an IDAS
+    run of the full model: the oscillation's rate within 5 %, its growth or decay within
+    30 % of Re λ (the peak fit sees the other modes too: measured 8 % and 29 %), and the
+    sign: with an optimum's gains of the ideal mechanism (μα 0.05, να 10) the lag makes
+    the pitch loop unstable."""
+    problem = _held_problem(5.0, gains)
+    theta = np.linspace(0.0, 0.3, 12001)
+    run = simulate(
+        problem.system, problem.initial_state(), theta, inputs=problem.inputs, options=OPTIONS
+    )
+    assert run.success, run.message
+    mode = least_damped_mode(
+        problem.system, problem.inputs, theta[:1], run.extended_states[:1], run.accelerations[:1]
+    )
+    rate = -mode["damping"] * mode["rate"]  # Re λ
+    period = 2 * np.pi / mode["oscillation"]
+    signals = (run.outputs["chi"][:, 0], run.state("phi_1"))
+    measured = [_growth_and_frequency(theta, signal, period) for signal in signals]
+    growth, frequency = min(measured, key=lambda m: abs(m[1] - mode["oscillation"]))
+    assert frequency == pytest.approx(mode["oscillation"], rel=0.05), (measured, mode)
+    assert growth == pytest.approx(rate, rel=0.3), (measured, mode)
+    assert np.sign(growth) == np.sign(rate)

@@ -29,6 +29,7 @@ from tssopt.compiled import error_line
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
+from tssopt.optimal.modes import least_damped_mode
 from tssopt.optimal.nlp import (
     CollocationResult,
     SolveInterrupted,
@@ -176,6 +177,11 @@ def optimize(
         terms, settings, reference, verification.get("actuators", {})
     )
     verification["agrees"] = all(row["agrees"] for row in verification["agreement"].values())
+    verification["modes"] = {
+        "optimal": _least_damped(problem, manoeuvre, optimal, optimal_inputs(manoeuvre, result)),
+        "baseline": _least_damped(problem, manoeuvre, baseline, problem.inputs),
+        "min_damping": settings.min_damping,
+    }
     status, message = _status(result, verification, weighted)
     return OptimizationReport(
         status=status,
@@ -194,6 +200,25 @@ def optimize(
         warnings=warnings,
         baseline_actuators=baseline_actuators,
         timing=_timing(started, rounds, verified),
+    )
+
+
+def optimal_inputs(manoeuvre: Manoeuvre, result: CollocationResult):
+    """The model inputs of an optimum: its profile and gains with eq. (17)."""
+    return manoeuvre.inputs(result.profile_laws(), result.gains)
+
+
+def _least_damped(problem: Problem, manoeuvre: Manoeuvre, run: Trajectory, inputs) -> dict | None:
+    """The least damped pitch or roll mode over a run's window (at most 101 samples)."""
+    inside = np.flatnonzero(run.theta <= manoeuvre.theta_start + manoeuvre.horizon + 1e-9)
+    samples = inside[np.unique(np.linspace(0, inside.size - 1, 101).round().astype(int))]
+    return least_damped_mode(
+        problem.system,
+        inputs,
+        run.theta[samples],
+        run.extended_states[samples],
+        run.accelerations[samples],
+        rate_unit=problem.scales.rate,
     )
 
 
@@ -382,7 +407,6 @@ def _round_record(
 
 def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Trajectory, dict]:
     """(the collocation solution as a trajectory, its IDAS replay, their verification)."""
-    optimal_inputs = manoeuvre.inputs(result.profile_laws(), result.gains)
     collocation = _collocation_trajectory(problem, manoeuvre, result)
     unique = collocation.theta
     window = result.window
@@ -392,7 +416,7 @@ def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Tra
         problem.system,
         manoeuvre.initial_state,
         replay_theta,
-        inputs=optimal_inputs,
+        inputs=optimal_inputs(manoeuvre, result),
         options=problem.options,
     )
     return collocation, optimal, verify(result, collocation, optimal, manoeuvre, settings)
@@ -406,7 +430,7 @@ def _collocation_trajectory(problem, manoeuvre, result: CollocationResult) -> Tr
         problem.system,
         unique,
         result.states[first, :nx],
-        manoeuvre.inputs(result.profile_laws(), result.gains),
+        optimal_inputs(manoeuvre, result),
         mechanism=result.states[first, nx:],
         status="success" if result.success else "failed",
         message=result.status,
@@ -424,6 +448,18 @@ def _status(result: CollocationResult, verification: dict, weighted: dict) -> tu
             f"IPOPT {result.status}, but the re-simulation violates {', '.join(failing)} between "
             "collocation points"
         )
+    modes = verification.get("modes", {})
+    least = modes.get("optimal")
+    if least is not None and modes.get("min_damping") is not None:
+        if least["damping"] < modes["min_damping"]:
+            kind = "unstable" if least["damping"] < 0 else "lightly damped"
+            return "acceptable", (
+                f"IPOPT {result.status}, but the closed loop is {kind}: a pitch/roll mode of "
+                f"damping {least['damping']:.3g} ({least['oscillation']:.4g} rad per rad, "
+                f"period {least.get('period_s', float('nan')):.3g} s) at θ = "
+                f"{least['theta']:.4g} rad, below optimize.constraints.min_damping = "
+                f"{modes['min_damping']:g}"
+            )
     if not verification["agrees"]:
         differing = [
             f"{name} ({row['collocation']:.3g} against {row['resimulated']:.3g} re-simulated)"

@@ -212,6 +212,31 @@ def _actuator_lines(actuators: dict) -> list[str]:
     return lines
 
 
+def _mode_lines(modes: dict) -> list[str]:
+    """report.md's least damped pitch and roll modes (frozen-θ linearisation)."""
+    if not modes:
+        return []
+    lines = [
+        "",
+        "## Closed-loop modes (pitch and roll, linearised at 101 points of the window)",
+        "",
+        "| design | least damping ratio | rate [rad/rad] | period [s] | at θ [rad] |",
+        "|---|---|---|---|---|",
+    ]
+    for name, label in (("optimal", "optimum"), ("baseline", "sine law")):
+        mode = modes.get(name)
+        if mode is None:
+            lines.append(f"| {label} | — (no offset control) | | | |")
+            continue
+        lines.append(
+            f"| {label} | {mode['damping']:.3g} | {mode['oscillation']:.4g} | "
+            f"{mode.get('period_s', float('nan')):.3g} | {mode['theta']:.4g} |"
+        )
+    if modes.get("min_damping") is not None:
+        lines += ["", f"Required (optimize.constraints.min_damping): {modes['min_damping']:g}."]
+    return lines
+
+
 def _report_markdown(
     report: OptimizationReport, problem: Problem, summary: dict, *, plots: bool = True
 ) -> str:
@@ -285,6 +310,7 @@ def _report_markdown(
             f"  - {name}: smallest slack {check['min_slack']:.3g} (tolerance "
             f"{check['tolerance']:.1g}): {'holds' if check['holds'] else 'VIOLATED'}"
         )
+    lines += _mode_lines(verification.get("modes", {}))
     lines += ["", "## Mesh", ""]
     for number, entry in enumerate(report.rounds, start=1):
         lines.append(

@@ -100,6 +100,7 @@ class OcpSettings:
     attitude_noise: float | None = None
     rate_noise: float | None = None
     noise_sigmas: float = 3.0
+    min_damping: float | None = 0.1
     initial_rate: float | str | None = "law"
     initial_acceleration: float | None = 0.0
     final_rate: float | None = 0.0
@@ -346,6 +347,7 @@ def settings_from_spec(
             max_rate=constraints.max_rate,
             max_acceleration=constraints.max_acceleration,
             max_jerk=constraints.max_jerk,
+            min_damping=constraints.min_damping,
             max_attitude=math.radians(constraints.max_attitude_deg)
             if constraints.max_attitude_deg is not None
             else None,

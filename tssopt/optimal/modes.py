@@ -1,0 +1,150 @@
+"""The closed-loop modes of the attitude under offset control, frozen at points of a run.
+
+Offset control (eq. 17) closes a loop through the tether tension, and a mechanism with a
+lag (:class:`tssopt.control.OffsetControl`) adds a pole of its own: with the tension of a
+spinning line the pitch and roll loops run at hundreds of radians per radian of θ (seconds
+at Ω = 0.0011 rad/s), so a lag of a second or more leaves them lightly damped, or
+unstable, while the attitude they keep stays small. :func:`least_damped_mode` finds the
+least damped pitch or roll mode of a trajectory: the eigenvalues λ of the model's
+Jacobian ``A = ∂(x, w)'/∂(x, w)`` linearised at its samples (frozen θ: the modes are
+hundreds of times faster than the orbit and the manoeuvre change the system), with
+damping ratio ζ = -Re λ / |λ|.
+
+A mode counts as controlled (pitch or roll) when more than half of its eigenvector lies
+in χ_i, φ_i, their rates and the mechanism's states, in relative coordinates. The yaw γ,
+which offsets do not act on, the tether's undamped axial vibration and the swings of the
+line are left out.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from tssopt.compiled import BoundedCache
+from tssopt.inputs import Inputs
+from tssopt.kinematics import orbital_rate
+from tssopt.model import Layout, build_model
+from tssopt.optimal.physics import relative_coordinates
+from tssopt.params import SystemParameters
+
+__all__ = ["CONTROLLED_SHARE", "least_damped_mode", "mode_jacobian"]
+
+CONTROLLED_SHARE = 0.5
+"""Least share of an eigenvector in pitch, roll and the mechanism for a controlled mode."""
+
+_JACOBIANS = BoundedCache(16)
+
+
+def mode_jacobian(n_bodies: int, inputs: Inputs) -> ca.Function:
+    """``(θ, X, law, p) -> (∂R/∂X, ∂R/∂z, ∂w'/∂X)`` of the residual R = M z - F at X = (x, w).
+
+    Cached per model and input structure.
+    """
+    return _JACOBIANS.get((n_bodies, inputs.structure()), lambda: _build(n_bodies, inputs))
+
+
+def _build(n_bodies: int, inputs: Inputs) -> ca.Function:
+    model = build_model(n_bodies)
+    layout = model.layout
+    nx = layout.n_states
+    theta = ca.SX.sym("theta")
+    state = ca.SX.sym("X", nx + inputs.mechanism_size(layout))
+    law = ca.SX.sym("law", inputs.parameter_values().size)
+    p = ca.SX.sym("p", layout.n_parameters)
+    z = ca.SX.sym("z", layout.n_coordinates)
+    u = inputs.expression(layout, theta, state, law)
+    residual = model.residual(theta, state[:nx], u, p, z)
+    if inputs.lagged:
+        rates = inputs.mechanism_rates(layout, theta, state, law, orbital_rate(theta, p[0]))
+    else:
+        rates = ca.SX.zeros(0)
+    return ca.Function(
+        "mode_jacobian",
+        [theta, state, law, p, z],
+        [ca.jacobian(residual, state), ca.jacobian(residual, z), ca.jacobian(rates, state)],
+    )
+
+
+def _controlled_rows(layout: Layout, mechanism: int) -> np.ndarray:
+    """Indices of χ_i, φ_i, their rates and the mechanism's states in relative coordinates."""
+    rows = []
+    for i in range(layout.n_bodies):
+        for index in (layout.alpha(i), layout.phi(i)):
+            rows += [index, layout.rate(index)]
+    rows += list(range(layout.n_states, layout.n_states + mechanism))
+    return np.array(rows)
+
+
+def least_damped_mode(
+    system: SystemParameters,
+    inputs: Inputs,
+    theta: np.ndarray,
+    states: np.ndarray,
+    accelerations: np.ndarray,
+    *,
+    rate_unit: float | None = None,
+) -> dict | None:
+    """The least damped controlled (pitch or roll) mode over samples of a run.
+
+    Parameters
+    ----------
+    theta : (M,) sample times; states : (M, n_states + mechanism) extended states (x, w);
+    accelerations : (M, n_coordinates) q'' there.
+    rate_unit : float, optional
+        Ω [rad/s], to give the mode's period in seconds too.
+
+    Returns
+    -------
+    dict or None
+        ``damping`` ζ, ``rate`` |λ| [rad per rad of θ], ``theta`` where it is least damped,
+        ``share`` (of the eigenvector in pitch, roll and the mechanism) and, with
+        ``rate_unit``, ``period_s`` = 2π / (|Im λ| θ̇); None when no mode is controlled
+        (offset control off).
+    """
+    model = build_model(system.n_bodies)
+    layout = model.layout
+    nq, nx = layout.n_coordinates, layout.n_states
+    mechanism = inputs.mechanism_size(layout)
+    jacobian = mode_jacobian(system.n_bodies, inputs)
+    law, p = inputs.parameter_values(), system.vector()
+    transform = relative_coordinates(layout, mechanism)
+    inverse = np.linalg.inv(transform)
+    controlled = _controlled_rows(layout, mechanism)
+    worst = None
+    for k in range(np.size(theta)):
+        d_state, d_z, d_mechanism = (
+            np.asarray(m, dtype=float)
+            for m in jacobian(theta[k], states[k], law, p, accelerations[k])
+        )
+        size = nx + mechanism
+        a = np.zeros((size, size))
+        a[:nq, nq:nx] = np.eye(nq)  # q' = the rates
+        a[nq:nx] = -np.linalg.solve(d_z, d_state)  # M z = F: z = -M⁻¹ ∂R/∂X δX
+        if mechanism:
+            a[nx:] = d_mechanism
+        eigenvalues, vectors = np.linalg.eig(transform @ a @ inverse)
+        for value, vector in zip(eigenvalues, vectors.T, strict=True):
+            magnitude = abs(value)
+            if magnitude == 0:
+                continue
+            weights = np.abs(vector) ** 2
+            share = float(weights[controlled].sum() / weights.sum())
+            if share <= CONTROLLED_SHARE:
+                continue
+            damping = -value.real / magnitude
+            if worst is None or damping < worst["damping"]:
+                worst = {
+                    "damping": float(damping),
+                    "rate": float(magnitude),
+                    "oscillation": float(abs(value.imag)),
+                    "theta": float(theta[k]),
+                    "share": share,
+                }
+    if worst is not None and rate_unit is not None:
+        nu = float(orbital_rate(worst["theta"], system.eccentricity))
+        frequency = worst["oscillation"] * nu * rate_unit  # rad/s
+        worst["period_s"] = 2 * math.pi / frequency if frequency > 0 else float("inf")
+    return worst
