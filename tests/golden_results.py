@@ -19,6 +19,7 @@ GOLDEN = Path(__file__).parent / "golden" / "bundled_designs.json"
 # name -> (problem file, --set overrides). The coarse Fig. 5 is the default suite's check.
 DESIGNS = {
     "retrieve_e005": ("retrieve_e005", ()),
+    "retrieve_e005_mechanism": ("retrieve_e005_mechanism", ()),
     "retrieve3": ("retrieve3", ()),
     "deploy": ("deploy", ()),
     "deploy_profile": ("deploy_profile", ()),

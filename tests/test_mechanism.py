@@ -227,3 +227,8 @@ def test_the_least_damped_mode_is_what_the_simulation_shows(gains):
     assert frequency == pytest.approx(mode["oscillation"], rel=0.05), (measured, mode)
     assert growth == pytest.approx(rate, rel=0.3), (measured, mode)
     assert np.sign(growth) == np.sign(rate)
+    # Routh on one axis, T̂ I s³ + I s² + K μ s + K ν = 0 (K the tension's torque per unit
+    # offset): stable if and only if μ > T̂ ν, whatever K.
+    lag = problem.inputs.offsets.time_constant
+    routh_stable = all(gains[f"mu_{axis}"] > lag * gains[f"nu_{axis}"] for axis in ("alpha", "phi"))
+    assert routh_stable == (rate < 0)

@@ -105,6 +105,29 @@ def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
 
 
 @pytest.mark.slow
+def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(tmp_path):
+    """Fig. 5 with a 1 s lag and sensor noise (retrieve_e005_mechanism.yaml): the offset
+    speed plus the noise's reserve binds, να, μφ and νφ end inside their bounds (set by
+    that limit), the replay agrees, and the closed loop keeps its damping."""
+    out = tmp_path / "mechanism"
+    assert solve(PROBLEMS / "retrieve_e005_mechanism.yaml", "-o", out, "-q") == 0
+    summary = summary_of(out)
+    assert summary["status"] == "optimal", summary["message"]
+    speed = summary["actuators"]["offset_speed"]
+    assert speed["noise_reserve"] > 0.5 * speed["limit"]
+    assert speed["resimulated"] + speed["noise_reserve"] == pytest.approx(speed["limit"], rel=2e-2)
+    assert summary["verification"]["constraints"]["offset_speed"]["holds"]
+    gains = summary["gains"]["optimal"]
+    bounds = {"nu_alpha": (0.0, 10.0), "mu_phi": (0.01, 0.5), "nu_phi": (0.0, 50.0)}
+    for name, (low, high) in bounds.items():
+        assert low + 1e-3 * high < gains[name] < high * (1 - 1e-3), (name, gains[name])
+    modes = summary["verification"]["modes"]
+    assert modes["optimal"]["damping"] >= modes["min_damping"]
+    totals = summary["objective"]["weighted_total"]
+    assert totals["optimal"] < 0.5 * totals["baseline"]
+
+
+@pytest.mark.slow
 def test_minimum_time_deployment_is_shorter_than_the_papers(tmp_path):
     out = tmp_path / "out"
     assert solve(PROBLEMS / "deploy_min_time.yaml", "-o", out, "-q") == 0

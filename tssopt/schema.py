@@ -241,8 +241,9 @@ class ConstraintsSpec(_Spec):
     rate_noise: Number | None = Field(default=None, ge=0)
     rate_noise_deg_s: Number | None = Field(default=None, ge=0)
     noise_sigmas: Number = Field(default=3.0, gt=0)
-    # The least damping ratio of the closed loop's pitch and roll modes (verification).
-    min_damping: Number | None = Field(default=0.1, ge=0, lt=1)
+    # The least damping ratio of the closed loop's pitch and roll modes (verification):
+    # 0 refuses only an unstable loop; below 0.1 a warning says it is lightly damped.
+    min_damping: Number | None = Field(default=0.0, ge=0, lt=1)
 
 
 class BoundarySpec(_Spec):

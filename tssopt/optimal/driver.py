@@ -182,6 +182,7 @@ def optimize(
         "baseline": _least_damped(problem, manoeuvre, baseline, problem.inputs),
         "min_damping": settings.min_damping,
     }
+    warnings += damping_warnings(verification["modes"])
     status, message = _status(result, verification, weighted)
     return OptimizationReport(
         status=status,
@@ -474,6 +475,25 @@ def _status(result: CollocationResult, verification: dict, weighted: dict) -> tu
         f"IPOPT {result.status}; objective {weighted['optimal']:.4g} against the sine law's "
         f"{weighted['baseline']:.4g} (re-simulated)"
     )
+
+
+LIGHT_DAMPING = 0.1
+"""Below this damping ratio a pitch or roll mode is reported as lightly damped."""
+
+
+def damping_warnings(modes: dict) -> list[str]:
+    """A warning for each design whose least damped pitch/roll mode is lightly damped."""
+    warnings = []
+    for name, label in (("optimal", "the optimum"), ("baseline", "the sine law")):
+        mode = modes.get(name)
+        if mode is not None and mode["damping"] < LIGHT_DAMPING:
+            warnings.append(
+                f"{label}'s closed loop has a lightly damped pitch/roll mode: damping "
+                f"{mode['damping']:.3g}, period {mode.get('period_s', float('nan')):.3g} s, "
+                f"at θ = {mode['theta']:.4g} rad (optimize.constraints.min_damping = "
+                f"{modes.get('min_damping')} makes it a condition of the design)"
+            )
+    return warnings
 
 
 def gains_at_bounds(gains: dict, settings: OcpSettings) -> list[str]:

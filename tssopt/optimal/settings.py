@@ -100,7 +100,7 @@ class OcpSettings:
     attitude_noise: float | None = None
     rate_noise: float | None = None
     noise_sigmas: float = 3.0
-    min_damping: float | None = 0.1
+    min_damping: float | None = 0.0
     initial_rate: float | str | None = "law"
     initial_acceleration: float | None = 0.0
     final_rate: float | None = 0.0

@@ -1,0 +1,52 @@
+name: retrieve-e005-mechanism   # Fig. 5's retrieval designed for a real offset mechanism
+description: >
+  Two-body retrieval from l0 = 1000 to 500 in 0.1 orbit on an orbit of eccentricity
+  0.05, from β0' = 2 at perigee (Fig. 5), with offset control through a mechanism that
+  lags its command by 1 s and feeds back noisy attitude and rate measurements: the gains
+  are set by the mechanism's speed, which must keep 3 sigma of the noise's motion in
+  reserve (docs/optimize.md, "The mechanism's lag, sensor noise and damping").
+system:
+  bodies: 2
+  C: 1.0e8
+  f: [1.0]
+  g: [1.0]
+  K1: -0.5
+  K2: 0.3
+  offset: 2.0
+  scales: {mass: 25.0, length: 4.47213595, rate: 0.0011}   # Table 1: m2, L_ref = sqrt(Ix/m2), Ω
+orbit: {e: 0.05}
+initial:
+  spin_rate: 2.0
+  rates: {chi: 0.001, phi: 0.001, gamma: 0.001, eta: 0.001}
+tethers:
+  - {law: sine, from: 1000, to: 500, orbits: 0.1, start: 0.0}
+control:
+  # The stage below (1 cm/s over ±0.1 m) is a lead screw driven by a stepper with its own
+  # position loop: about 0.16 Hz of bandwidth, a first-order lag of 1 s.
+  offset: {mu_alpha: 0.2, nu_alpha: 1.0, mu_phi: 0.05, nu_phi: 5.0, time_constant_s: 1.0}
+  tension: {mu_l: 0.0, nu_l: 0.0}
+simulate: {orbits: 0.5, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
+optimize:                     # tssopt solve (docs/optimize.md)
+  free: [profile, offset_gains]
+  objective: {attitude: 1.0, effort: 1.0e-2}   # each term relative to its reference
+  attitude_weights: {chi: 1.0, phi: 1.0, gamma: 0.0, eta: 0.0}   # offsets torque pitch and roll only
+  constraints:
+    min_strain: 1.0e-6
+    spin_margin: 0.1
+    # The mechanism and the tether. The attachment point rides a small stage at the tip
+    # of each 9 m arm: a lead-screw stage of this size moves ~1 cm/s over ±0.1 m, and a
+    # 1 mm aramid or UHMWPE tether (break ~300 N) works at 100 N with a safety factor of
+    # 3. The speed, with the noise's reserve (noise over the lag: 1.7 of the 2.03 allowed,
+    # L_ref Ω units), binds and sets nu_alpha, mu_phi and nu_phi; mu_alpha (rate feedback,
+    # the noisiest) goes to its lower bound, 0.05.
+    max_offset_speed_m_s: 0.01
+    max_offset_stroke_m: 0.1
+    max_tension_N: 100.0
+    # What the law feeds back (1 sigma): a small-satellite star tracker's 18 arcsec, and a
+    # fibre-optic gyro's angle random walk of 0.003 deg/sqrt(h) read at 1 Hz (5e-5 deg/s).
+    attitude_noise_deg: 0.005
+    rate_noise_deg_s: 5.0e-5
+    min_damping: 0.1            # a pitch or roll mode less damped is not a design
+  mesh: {intervals: 100, degree: 3}
+  refine: {tolerance: 1.0e-4, rounds: 4}
+  guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)
