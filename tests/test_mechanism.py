@@ -8,10 +8,11 @@ import pytest
 from scipy.ndimage import uniform_filter1d
 
 from tssopt.cli import main
+from tssopt.inputs import feedback_inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
-from tssopt.optimal.modes import least_damped_mode
+from tssopt.optimal.modes import _accelerations, damping_cut, least_damped_mode
 from tssopt.optimal.settings import OcpSettings
 from tssopt.problem import ProblemError, load_problem, parse_problem, read_mapping
 from tssopt.simulate import IntegratorOptions, simulate
@@ -232,3 +233,46 @@ def test_the_least_damped_mode_is_what_the_simulation_shows(gains):
     lag = problem.inputs.offsets.time_constant
     routh_stable = all(gains[f"mu_{axis}"] > lag * gains[f"nu_{axis}"] for axis in ("alpha", "phi"))
     assert routh_stable == (rate < 0)
+
+
+def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
+    """damping_cut's condition Σ ∂ζ/∂g g >= lower: its gradient predicts ζ after a small
+    step of the gains (to 1e-2 of the change), and it is None when ζ already suffices."""
+    gains = {"mu_alpha": 0.05, "nu_alpha": 10.0, "mu_phi": 0.463, "nu_phi": 8.76}
+    problem = _held_problem(2.0, gains)
+    free = ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")
+    theta = np.zeros(1)
+    state = np.concatenate((problem.initial_state(), np.zeros(4)))[None, :]
+
+    def inputs_of(values):
+        return feedback_inputs(
+            problem.inputs.lengths,
+            values,
+            problem.system,
+            time_constant=problem.inputs.offsets.time_constant,
+        )
+
+    def damping(values):
+        inputs = inputs_of(values)
+        return least_damped_mode(
+            problem.system,
+            inputs,
+            theta,
+            state,
+            _accelerations(problem.system, inputs, theta, state),
+        )["damping"]
+
+    start = damping(gains)
+    cut = damping_cut(problem.system, inputs_of, gains, free, theta, state, start + 0.1)
+    assert cut["damping"] == pytest.approx(start, rel=1e-12)
+    gradient = cut["coefficients"]
+    assert gradient["mu_alpha"] > 0 and gradient["nu_alpha"] < 0  # Routh: μ > T̂ ν
+    # A step of 0.5 % of each gain: the second-order rest is ~1e-2 of the change (at 2 %:
+    # measured 1.5e-2, as it should grow, with the step).
+    step = {name: 0.005 * max(gains[name], 0.05) for name in free}
+    moved = {name: gains[name] + step[name] for name in free}
+    predicted = start + sum(gradient[name] * step[name] for name in free)
+    assert damping(moved) == pytest.approx(predicted, abs=1e-2 * abs(predicted - start))
+    # The condition holds at g0 exactly when ζ(g0) >= required.
+    assert sum(gradient[n] * gains[n] for n in free) < cut["lower"]
+    assert damping_cut(problem.system, inputs_of, gains, free, theta, state, start - 0.01) is None

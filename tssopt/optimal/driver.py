@@ -29,7 +29,7 @@ from tssopt.compiled import error_line
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
-from tssopt.optimal.modes import least_damped_mode
+from tssopt.optimal.modes import damping_cut, least_damped_mode
 from tssopt.optimal.nlp import (
     CollocationResult,
     SolveInterrupted,
@@ -204,6 +204,32 @@ def optimize(
     )
 
 
+DAMPING_MARGIN = 0.01
+"""What a damping condition asks beyond ``min_damping`` (the replay's modes differ a little)."""
+
+
+def _damping_cut(manoeuvre: Manoeuvre, settings: OcpSettings, result: CollocationResult):
+    """A condition on the free offset gains when the round's closed loop is too little damped.
+
+    The least damped pitch/roll mode of the collocation solution (at most 101 of its
+    points); None when it meets ``min_damping``, or no offset gain is free.
+    """
+    if not settings.min_damping or not settings.free_offset_gains:
+        return None
+    theta, first = np.unique(result.theta, return_index=True)
+    samples = np.unique(np.linspace(0, theta.size - 1, 101).round().astype(int))
+    laws = result.profile_laws()
+    return damping_cut(
+        manoeuvre.system,
+        lambda gains: manoeuvre.inputs(laws, gains),
+        dict(result.gains),
+        settings.free_gains,
+        theta[samples],
+        result.states[first][samples],
+        settings.min_damping + DAMPING_MARGIN,
+    )
+
+
 def optimal_inputs(manoeuvre: Manoeuvre, result: CollocationResult):
     """The model inputs of an optimum: its profile and gains with eq. (17)."""
     return manoeuvre.inputs(result.profile_laws(), result.gains)
@@ -269,6 +295,7 @@ def _solve_rounds(
     rounds = []
     fallback_used = False
     previous = None  # the last round that converged
+    cuts = []  # linear conditions on the gains that keep the closed loop damped
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
         warm = round_number > 0
@@ -330,21 +357,39 @@ def _solve_rounds(
         if not result.success or not np.all(np.isfinite(errors)):
             break
         previous = result
-        if errors.max() <= settings.refine_tolerance:
+        cut = _damping_cut(manoeuvre, settings, result)
+        if cut is not None:
+            cuts.append(cut)
+            log(
+                f"  least damping {cut['damping']:.3g} at θ = {cut['theta']:.4g} rad, below "
+                f"{settings.min_damping:g}: the next round keeps the gains' damping "
+                f"(condition {len(cuts)})"
+            )
+        resolved = errors.max() <= settings.refine_tolerance
+        if resolved and cut is None:
             break
         last_round = round_number == settings.refine_rounds
         if last_round or mesh.intervals >= settings.max_intervals:
-            warnings.append(
-                f"mesh refinement stopped at the {'round' if last_round else 'interval'} "
-                f"limit with a largest interval error of {errors.max():.2e} "
-                f"(tolerance {settings.refine_tolerance:.1e})"
-            )
+            if not resolved:
+                warnings.append(
+                    f"mesh refinement stopped at the {'round' if last_round else 'interval'} "
+                    f"limit with a largest interval error of {errors.max():.2e} "
+                    f"(tolerance {settings.refine_tolerance:.1e})"
+                )
+            if cut is not None:
+                warnings.append(
+                    f"the round limit came before the closed loop's damping reached "
+                    f"optimize.constraints.min_damping = {settings.min_damping:g} "
+                    f"({cut['damping']:.3g} at the last round)"
+                )
             break
-        mesh = refine_mesh(
-            mesh, errors, settings.refine_tolerance, settings.degree, settings.max_intervals
-        )
+        if not resolved:
+            mesh = refine_mesh(
+                mesh, errors, settings.refine_tolerance, settings.degree, settings.max_intervals
+            )
         try:
             current = warm_guess(result, manoeuvre, settings, mesh, reference)
+            current["gain_cuts"] = list(cuts)
         except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
             _warn(
                 warnings,

@@ -30,7 +30,7 @@ from tssopt.model import Layout, build_model
 from tssopt.optimal.physics import relative_coordinates
 from tssopt.params import SystemParameters
 
-__all__ = ["CONTROLLED_SHARE", "least_damped_mode", "mode_jacobian"]
+__all__ = ["CONTROLLED_SHARE", "damping_cut", "least_damped_mode", "mode_jacobian"]
 
 CONTROLLED_SHARE = 0.5
 """Least share of an eigenvector in pitch, roll and the mechanism for a controlled mode."""
@@ -148,3 +148,65 @@ def least_damped_mode(
         frequency = worst["oscillation"] * nu * rate_unit  # rad/s
         worst["period_s"] = 2 * math.pi / frequency if frequency > 0 else float("inf")
     return worst
+
+
+def _accelerations(system: SystemParameters, inputs: Inputs, theta, states) -> np.ndarray:
+    """q'' = M⁻¹F at extended states (M, n_states + mechanism)."""
+    model = build_model(system.n_bodies)
+    layout = model.layout
+    count = np.size(theta)
+    law = inputs.parameter_values()
+    u = inputs.function(layout).map(count)(np.reshape(theta, (1, count)), states.T, law)
+    model_states = states[:, : layout.n_states].T
+    values = model.accelerations.map(count)(
+        np.reshape(theta, (1, count)), model_states, u, system.vector()
+    )
+    return np.asarray(values).T
+
+
+def damping_cut(
+    system: SystemParameters,
+    inputs_of,
+    gains: dict,
+    free: tuple[str, ...],
+    theta: np.ndarray,
+    states: np.ndarray,
+    required: float,
+) -> dict | None:
+    """A linear condition on the free gains that moves the least damped mode to ``required``.
+
+    ``inputs_of(gains)`` gives the design's inputs for other gains. The least damped
+    controlled mode over the states is found, and its damping ζ(g) at that θ linearised
+    in the free gains by central differences (steps of 1e-3 of each gain, at least 1e-5):
+    ``Σ ∂ζ/∂g_k g_k >= required - ζ(g0) + Σ ∂ζ/∂g_k g0_k``, or None when ζ(g0) already
+    meets ``required``.
+    """
+    inputs = inputs_of(gains)
+    worst = least_damped_mode(
+        system, inputs, theta, states, _accelerations(system, inputs, theta, states)
+    )
+    if worst is None or worst["damping"] >= required:
+        return None
+    k = int(np.argmin(np.abs(theta - worst["theta"])))
+    at_theta, at_state = theta[k : k + 1], states[k : k + 1]
+
+    def damping(values):
+        changed = inputs_of(values)
+        mode = least_damped_mode(
+            system, changed, at_theta, at_state, _accelerations(system, changed, at_theta, at_state)
+        )
+        return mode["damping"]
+
+    gradient = {}
+    for name in free:
+        step = max(1e-3 * abs(gains[name]), 1e-5)
+        plus = damping({**gains, name: gains[name] + step})
+        minus = damping({**gains, name: max(gains[name] - step, 0.0)})
+        gradient[name] = (plus - minus) / (gains[name] + step - max(gains[name] - step, 0.0))
+    rhs = required - worst["damping"] + sum(gradient[n] * gains[n] for n in free)
+    return {
+        "coefficients": gradient,
+        "lower": rhs,
+        "damping": worst["damping"],
+        "theta": worst["theta"],
+    }

@@ -257,6 +257,7 @@ class Transcription:
         self._nlp_point = nlp_point_function(manoeuvre, settings)
         self.warnings = list(self._nlp_point["warnings"])
         self._map_points()
+        self._cuts = tuple(guess.get("gain_cuts", ()))
         self._add_constraints()
         self._add_objective(guess.get("reference_terms") or {})
         self._add_derivatives()
@@ -335,6 +336,7 @@ class Transcription:
         self._upper.append(np.zeros(self._row))
         self._add_peak_epigraph()
         self._add_path_constraints()
+        self._add_gain_cuts()
         self.n_g = self._row
         self.lbg, self.ubg = np.concatenate(self._lower), np.concatenate(self._upper)
         n_w, no, n_c = self.variables.size, self.points.n_outputs, self.points.n_points
@@ -434,6 +436,21 @@ class Transcription:
                     self._row += 1
             self._lower.append(np.full(count * points, low))
             self._upper.append(np.full(count * points, high))
+
+    def _add_gain_cuts(self) -> None:
+        """Linear conditions on the free gains: Σ c_k g_k >= lower (the damping's cuts,
+        :func:`~tssopt.optimal.modes.damping_cut`)."""
+        if not self._cuts:
+            return
+        start, nominal = self.variables.start("G"), self.nominal["g"]
+        for cut in self._cuts:
+            for k, name in enumerate(self.free_gains):
+                coefficient = cut["coefficients"].get(name, 0.0)
+                if coefficient:
+                    self._linear(self._row, start + k, coefficient * nominal[k])
+            self._row += 1
+        self._lower.append(np.array([cut["lower"] for cut in self._cuts]))
+        self._upper.append(np.full(len(self._cuts), np.inf))
 
     # -- objective ---------------------------------------------------------------------
     def _add_objective(self, reference: dict) -> None:
