@@ -156,19 +156,11 @@ def test_noise_with_a_speed_limit_and_an_ideal_mechanism_is_refused_before_solvi
     tmp_path, capsys
 ):
     out = tmp_path / "out"
-    code = main(
-        [
-            "solve",
-            str(PROBLEMS / "retrieve_e005.yaml"),
-            "-o",
-            str(out),
-            "-q",
-            "--set=optimize.constraints.attitude_noise_deg=0.005",
-        ]
-    )
-    assert code == 2
+    noisy = "--set=optimize.constraints.attitude_noise_deg=0.005"
+    assert main(["solve", str(PROBLEMS / "retrieve_e005.yaml"), "-o", str(out), noisy]) == 2
     error = capsys.readouterr().err
     assert "control.offset.time_constant" in error and "any speed" in error
+    assert not out.exists()
 
 
 # --- the closed loop's modes ----------------------------------------------------------------
