@@ -1,5 +1,6 @@
 """The offset mechanism's first-order lag: its law, its limit and its problem keys."""
 
+import json
 from pathlib import Path
 
 import casadi as ca
@@ -8,6 +9,7 @@ import pytest
 from scipy.ndimage import uniform_filter1d
 
 from tssopt.cli import main
+from tssopt.control import OFFSET_GAINS
 from tssopt.inputs import feedback_inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
@@ -268,3 +270,19 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
     # The condition holds at g0 exactly when ζ(g0) >= required.
     assert sum(gradient[n] * gains[n] for n in free) < cut["lower"]
     assert damping_cut(problem.system, inputs_of, gains, free, theta, state, start - 0.01) is None
+
+
+def test_simulate_reports_the_least_damped_mode(tmp_path):
+    """tssopt simulate's summary.json: the run's least damped pitch/roll mode (Fig. 5's
+    gains with a 5 s lag: lightly damped), and none without offset control."""
+    out = tmp_path / "lagged"
+    lag = "--set=control.offset.time_constant=0.0055"
+    short = "--set=simulate.orbits=0.01"
+    assert main(["simulate", str(FIG5), "-o", str(out), "-q", "--no-plots", lag, short]) == 0
+    mode = json.loads((out / "summary.json").read_text())["closed_loop"]["least_damped_mode"]
+    assert 0 < mode["damping"] < 0.1 and mode["period_s"] > 0
+    free = tmp_path / "free"
+    off = [f"--set=control.offset.{name}=0" for name in OFFSET_GAINS]
+    assert main(["simulate", str(FIG5), "-o", str(free), "-q", "--no-plots", short, *off]) == 0
+    summary = json.loads((free / "summary.json").read_text())
+    assert summary["closed_loop"]["least_damped_mode"] is None

@@ -228,6 +228,7 @@ def _simulate(arguments) -> int:
         "solver": trajectory.stats,
         "problem": problem.echo(),
         "metrics": trajectory_metrics(trajectory),
+        "closed_loop": {"least_damped_mode": _least_damped_mode(problem, trajectory)},
     }
     write_json(directory / "summary.json", summary)
     if arguments.plots:
@@ -241,6 +242,15 @@ def _simulate(arguments) -> int:
         f"({trajectory.stats['method']}, rtol {problem.options.rtol:g}); wrote {directory}/"
     )
     return EXIT_OK
+
+
+def _least_damped_mode(problem, trajectory) -> dict | None:
+    """The run's least damped pitch/roll mode (docs/optimize.md), None without offset control."""
+    from tssopt.optimal.modes import least_damped_of_run
+
+    if len(trajectory.theta) < 2:
+        return None
+    return least_damped_of_run(trajectory, problem.inputs, rate_unit=problem.scales.rate)
 
 
 def _solve(arguments) -> int:

@@ -29,7 +29,7 @@ from tssopt.compiled import error_line
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
-from tssopt.optimal.modes import damping_cut, least_damped_mode
+from tssopt.optimal.modes import damping_cut, least_damped_of_run
 from tssopt.optimal.nlp import (
     CollocationResult,
     SolveInterrupted,
@@ -237,16 +237,8 @@ def optimal_inputs(manoeuvre: Manoeuvre, result: CollocationResult):
 
 def _least_damped(problem: Problem, manoeuvre: Manoeuvre, run: Trajectory, inputs) -> dict | None:
     """The least damped pitch or roll mode over a run's window (at most 101 samples)."""
-    inside = np.flatnonzero(run.theta <= manoeuvre.theta_start + manoeuvre.horizon + 1e-9)
-    samples = inside[np.unique(np.linspace(0, inside.size - 1, 101).round().astype(int))]
-    return least_damped_mode(
-        problem.system,
-        inputs,
-        run.theta[samples],
-        run.extended_states[samples],
-        run.accelerations[samples],
-        rate_unit=problem.scales.rate,
-    )
+    until = manoeuvre.theta_start + manoeuvre.horizon
+    return least_damped_of_run(run, inputs, until=until, rate_unit=problem.scales.rate)
 
 
 def _timing(started: float, rounds: list[dict], verification: float) -> dict:
@@ -498,12 +490,9 @@ def _status(result: CollocationResult, verification: dict, weighted: dict) -> tu
     least = modes.get("optimal")
     if least is not None and modes.get("min_damping") is not None:
         if least["damping"] < modes["min_damping"]:
-            kind = "unstable" if least["damping"] < 0 else "lightly damped"
             return "acceptable", (
-                f"IPOPT {result.status}, but the closed loop is {kind}: a pitch/roll mode of "
-                f"damping {least['damping']:.3g} ({least['oscillation']:.4g} rad per rad, "
-                f"period {least.get('period_s', float('nan')):.3g} s) at θ = "
-                f"{least['theta']:.4g} rad, below optimize.constraints.min_damping = "
+                f"IPOPT {result.status}, but the closed loop has a {_mode_words(least)} at "
+                f"θ = {least['theta']:.4g} rad, below optimize.constraints.min_damping = "
                 f"{modes['min_damping']:g}"
             )
     if not verification["agrees"]:
@@ -526,6 +515,20 @@ LIGHT_DAMPING = 0.1
 """Below this damping ratio a pitch or roll mode is reported as lightly damped."""
 
 
+def _mode_words(mode: dict) -> str:
+    """'lightly damped pitch/roll mode: damping 0.04, period 26 s' and the like."""
+    if mode["oscillation"] == 0:
+        kind = "diverging" if mode["damping"] < 0 else "slow"
+        return f"{kind} pitch/roll mode (real, {mode['rate']:.3g} rad per rad)"
+    kind = "unstable" if mode["damping"] < 0 else "lightly damped"
+    period = mode.get("period_s")
+    return (
+        f"{kind} pitch/roll mode: damping {mode['damping']:.3g}, "
+        f"{mode['oscillation']:.4g} rad per rad"
+        + (f", period {period:.3g} s" if period is not None else "")
+    )
+
+
 def damping_warnings(modes: dict) -> list[str]:
     """A warning for each design whose least damped pitch/roll mode is lightly damped."""
     warnings = []
@@ -533,10 +536,9 @@ def damping_warnings(modes: dict) -> list[str]:
         mode = modes.get(name)
         if mode is not None and mode["damping"] < LIGHT_DAMPING:
             warnings.append(
-                f"{label}'s closed loop has a lightly damped pitch/roll mode: damping "
-                f"{mode['damping']:.3g}, period {mode.get('period_s', float('nan')):.3g} s, "
-                f"at θ = {mode['theta']:.4g} rad (optimize.constraints.min_damping = "
-                f"{modes.get('min_damping')} makes it a condition of the design)"
+                f"{label}'s closed loop has a {_mode_words(mode)} at θ = {mode['theta']:.4g} "
+                f"rad (optimize.constraints.min_damping = {modes.get('min_damping')} makes "
+                "its damping a condition of the design)"
             )
     return warnings
 

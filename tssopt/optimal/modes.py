@@ -24,13 +24,21 @@ import casadi as ca
 import numpy as np
 
 from tssopt.compiled import BoundedCache
+from tssopt.control import OffsetControl
 from tssopt.inputs import Inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout, build_model
 from tssopt.optimal.physics import relative_coordinates
 from tssopt.params import SystemParameters
+from tssopt.trajectory import Trajectory
 
-__all__ = ["CONTROLLED_SHARE", "damping_cut", "least_damped_mode", "mode_jacobian"]
+__all__ = [
+    "CONTROLLED_SHARE",
+    "damping_cut",
+    "least_damped_mode",
+    "least_damped_of_run",
+    "mode_jacobian",
+]
 
 CONTROLLED_SHARE = 0.5
 """Least share of an eigenvector in pitch, roll and the mechanism for a controlled mode."""
@@ -100,10 +108,12 @@ def least_damped_mode(
     -------
     dict or None
         ``damping`` ζ, ``rate`` |λ| [rad per rad of θ], ``theta`` where it is least damped,
-        ``share`` (of the eigenvector in pitch, roll and the mechanism) and, with
-        ``rate_unit``, ``period_s`` = 2π / (|Im λ| θ̇); None when no mode is controlled
-        (offset control off).
+        ``oscillation`` |Im λ|, ``share`` (of the eigenvector in pitch, roll and the
+        mechanism) and, with ``rate_unit``, ``period_s`` = 2π / (|Im λ| θ̇) (None for a
+        real λ); None without offset control.
     """
+    if not isinstance(inputs.offsets, OffsetControl):
+        return None
     model = build_model(system.n_bodies)
     layout = model.layout
     nq, nx = layout.n_coordinates, layout.n_states
@@ -146,8 +156,29 @@ def least_damped_mode(
     if worst is not None and rate_unit is not None:
         nu = float(orbital_rate(worst["theta"], system.eccentricity))
         frequency = worst["oscillation"] * nu * rate_unit  # rad/s
-        worst["period_s"] = 2 * math.pi / frequency if frequency > 0 else float("inf")
+        worst["period_s"] = 2 * math.pi / frequency if frequency > 0 else None
     return worst
+
+
+def least_damped_of_run(
+    run: Trajectory,
+    inputs: Inputs,
+    *,
+    until: float | None = None,
+    samples: int = 101,
+    rate_unit: float | None = None,
+) -> dict | None:
+    """:func:`least_damped_mode` over at most ``samples`` of a run's samples (to ``until``)."""
+    inside = np.flatnonzero(run.theta <= (np.inf if until is None else until + 1e-9))
+    chosen = inside[np.unique(np.linspace(0, inside.size - 1, samples).round().astype(int))]
+    return least_damped_mode(
+        run.system,
+        inputs,
+        run.theta[chosen],
+        run.extended_states[chosen],
+        run.accelerations[chosen],
+        rate_unit=rate_unit,
+    )
 
 
 def _accelerations(system: SystemParameters, inputs: Inputs, theta, states) -> np.ndarray:

@@ -228,9 +228,10 @@ def _mode_lines(modes: dict) -> list[str]:
         if mode is None:
             lines.append(f"| {label} | — (no offset control) | | | |")
             continue
+        period = mode.get("period_s")
         lines.append(
             f"| {label} | {mode['damping']:.3g} | {mode['oscillation']:.4g} | "
-            f"{mode.get('period_s', float('nan')):.3g} | {mode['theta']:.4g} |"
+            f"{'—' if period is None else f'{period:.3g}'} | {mode['theta']:.4g} |"
         )
     if modes.get("min_damping") is not None:
         lines += ["", f"Required (optimize.constraints.min_damping): {modes['min_damping']:g}."]
