@@ -14,6 +14,7 @@ from tssopt.inputs import feedback_inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
+from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.modes import _accelerations, damping_cut, least_damped_mode
 from tssopt.optimal.settings import OcpSettings
 from tssopt.problem import ProblemError, load_problem, parse_problem, read_mapping
@@ -286,3 +287,16 @@ def test_simulate_reports_the_least_damped_mode(tmp_path):
     assert main(["simulate", str(FIG5), "-o", str(free), "-q", "--no-plots", short, *off]) == 0
     summary = json.loads((free / "summary.json").read_text())
     assert summary["closed_loop"]["least_damped_mode"] is None
+
+
+def test_the_lag_reaches_the_design_when_the_start_gains_are_zero():
+    """Offsets with every gain zero are fixed attachments in simulation, but gains that
+    tssopt solve frees still move them through the file's mechanism."""
+    zero = [f"control.offset.{name}=0" for name in OFFSET_GAINS]
+    from_zero = [f"optimize.gains.{name}=[0, 1]" for name in OFFSET_GAINS]
+    lag = "control.offset.time_constant_s=1"
+    problem = load_problem(PROBLEMS / "retrieve_e005.yaml", [*zero, *from_zero, lag])
+    assert not problem.inputs.lagged  # nothing moves the attachments in simulation
+    manoeuvre = manoeuvre_of(problem, problem.optimize)
+    assert manoeuvre.time_constant == pytest.approx(0.0011, rel=1e-12)
+    assert manoeuvre.mechanism_size == 4

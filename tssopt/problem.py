@@ -91,6 +91,9 @@ class Problem:
         The ``optimize:`` section, translated and checked (``tssopt solve``).
     source : Path or None
         The file it came from.
+    offset_time_constant : float
+        The offset mechanism's lag T Ω (0: ideal), kept here too because offsets with
+        every gain zero are fixed attachments, whose gains ``tssopt solve`` may free.
     """
 
     name: str
@@ -110,6 +113,7 @@ class Problem:
     source: Path | None = None
     optimize: OcpSettings | None = field(default=None, repr=False)
     base: Path | None = None
+    offset_time_constant: float = 0.0
 
     def theta(self) -> np.ndarray:
         """The sample true anomalies [rad] of the run."""
@@ -359,6 +363,7 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         source=source,
         optimize=optimize,
         base=base,
+        offset_time_constant=time_constant,
     )
 
 

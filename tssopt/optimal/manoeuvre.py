@@ -169,7 +169,7 @@ def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
                 )
     gains = control_gains(problem.inputs)
     saturation = getattr(problem.inputs.offsets, "saturation", 0.9)
-    time_constant = getattr(problem.inputs.offsets, "time_constant", 0.0)
+    time_constant = problem.offset_time_constant
     noisy = bool(settings.attitude_noise) or bool(settings.rate_noise)
     if noisy and settings.max_offset_speed is not None and time_constant == 0:
         raise OptimizationError(
