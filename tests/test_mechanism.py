@@ -14,6 +14,7 @@ from tssopt.inputs import feedback_inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
+from tssopt.optimal.driver import gain_trust_region
 from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.modes import _accelerations, damping_cut, least_damped_mode
 from tssopt.optimal.settings import OcpSettings
@@ -271,6 +272,31 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
     # The condition holds at g0 exactly when ζ(g0) >= required.
     assert sum(gradient[n] * gains[n] for n in free) < cut["lower"]
     assert damping_cut(problem.system, inputs_of, gains, free, theta, state, start - 0.01) is None
+    # Bounds the linearisation cannot reach the target within: 80 % of what they allow.
+    tight = {name: (0.9 * gains[name], 1.1 * gains[name]) for name in free}
+    reach = sum(
+        max(gradient[n] * (tight[n][1] - gains[n]), gradient[n] * (tight[n][0] - gains[n]))
+        for n in free
+    )
+    assert start + reach < start + 0.1  # the ±10 % box cannot give +0.1
+    partial = damping_cut(problem.system, inputs_of, gains, free, theta, state, start + 0.1, tight)
+    assert partial["partial"] and partial["target"] == pytest.approx(start + 0.8 * reach)
+    best = {n: tight[n][1] if gradient[n] > 0 else tight[n][0] for n in free}
+    assert sum(gradient[n] * best[n] for n in free) >= partial["lower"]  # feasible in the box
+
+
+def test_the_gains_trust_region_is_a_factor_of_three_with_a_lagged_mechanism():
+    problem = load_problem(PROBLEMS / "retrieve_e005_mechanism.yaml")
+    settings = problem.optimize
+    manoeuvre = manoeuvre_of(problem, settings)
+    centre = {"mu_alpha": 0.06, "nu_alpha": 9.0, "mu_phi": 0.2, "nu_phi": 0.0}
+    box = gain_trust_region(manoeuvre, settings, centre)
+    assert box["mu_alpha"] == pytest.approx((0.05, 0.18))  # the lower bound 0.05 holds
+    assert box["nu_alpha"] == pytest.approx((3.0, 10.0))  # the upper bound 10 holds
+    assert box["mu_phi"] == pytest.approx((0.2 / 3, 0.5))
+    assert "nu_phi" not in box  # a gain at zero keeps its own bounds
+    ideal = load_problem(PROBLEMS / "retrieve_e005.yaml")
+    assert gain_trust_region(manoeuvre_of(ideal, ideal.optimize), ideal.optimize, centre) == {}
 
 
 def test_simulate_reports_the_least_damped_mode(tmp_path):

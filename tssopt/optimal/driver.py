@@ -39,7 +39,7 @@ from tssopt.optimal.nlp import (
 )
 from tssopt.optimal.refinement import interval_errors, refine_mesh
 from tssopt.optimal.screens import initial_state_refusals, reel_refusals
-from tssopt.optimal.settings import GUESSES, OcpSettings, OptimizationError
+from tssopt.optimal.settings import GUESSES, OFFSET_GAINS, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
     actuator_peaks,
     minimum_jerk_effort,
@@ -204,15 +204,50 @@ def optimize(
     )
 
 
+TRUST_FACTOR = 3.0
+"""With a lagged mechanism each round's free offset gains stay within this factor of the
+last round's (continuation in the gains: measured on Fig. 4, the first round otherwise
+jumps to an unstable closed loop, least damping -0.25)."""
+
+
+def gain_trust_region(manoeuvre: Manoeuvre, settings: OcpSettings, centre) -> dict:
+    """Bounds of each free offset gain for a round: [g/3, 3 g] within optimize.gains.
+
+    Only with a lagged mechanism (its closed loop can go unstable between two rounds); a
+    gain at zero keeps its own bounds. Empty otherwise.
+    """
+    if not manoeuvre.mechanism_size:
+        return {}
+    box = {}
+    for name in settings.free_gains:
+        low, high = settings.gain_bounds[name]
+        value = centre[name]
+        if name in OFFSET_GAINS and value > 0:
+            box[name] = (max(low, value / TRUST_FACTOR), min(high, value * TRUST_FACTOR))
+    return box
+
+
+def _on_trust_edge(value: float, edges: tuple, settings: OcpSettings, name: str) -> bool:
+    """True when a gain ends on its trust region's edge where that is not its own bound."""
+    bounds = settings.gain_bounds[name]
+    for edge, bound in zip(edges, bounds, strict=True):
+        own = abs(edge - bound) <= 1e-9 * max(1.0, abs(bound))
+        if not own and abs(value - edge) <= 1e-6 * max(1.0, abs(edge)):
+            return True
+    return False
+
+
 DAMPING_MARGIN = 0.01
 """What a damping condition asks beyond ``min_damping`` (the replay's modes differ a little)."""
 
 
-def _damping_cut(manoeuvre: Manoeuvre, settings: OcpSettings, result: CollocationResult):
+def _damping_cut(manoeuvre: Manoeuvre, settings: OcpSettings, result: CollocationResult, box: dict):
     """A condition on the free offset gains when the round's closed loop is too little damped.
 
     The least damped pitch/roll mode of the collocation solution (at most 101 of its
-    points); None when it meets ``min_damping``, or no offset gain is free.
+    points), asked for as far as the next round's bounds (``box`` within optimize.gains)
+    let the linearisation reach; None when it meets ``min_damping``, or no offset gain is
+    free.
     """
     if not settings.min_damping or not settings.free_offset_gains:
         return None
@@ -227,6 +262,7 @@ def _damping_cut(manoeuvre: Manoeuvre, settings: OcpSettings, result: Collocatio
         theta[samples],
         result.states[first][samples],
         settings.min_damping + DAMPING_MARGIN,
+        bounds={name: box.get(name, settings.gain_bounds[name]) for name in settings.free_gains},
     )
 
 
@@ -288,6 +324,8 @@ def _solve_rounds(
     fallback_used = False
     previous = None  # the last round that converged
     cuts = []  # linear conditions on the gains that keep the closed loop damped
+    box = gain_trust_region(manoeuvre, settings, manoeuvre.gains)  # this round's gains
+    current["gain_box"] = box
     for round_number in range(settings.refine_rounds + 1):
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
         warm = round_number > 0
@@ -349,16 +387,23 @@ def _solve_rounds(
         if not result.success or not np.all(np.isfinite(errors)):
             break
         previous = result
-        cut = _damping_cut(manoeuvre, settings, result)
+        following = gain_trust_region(manoeuvre, settings, result.gains)  # the next round's
+        cut = _damping_cut(manoeuvre, settings, result, following)
         if cut is not None:
             cuts.append(cut)
             log(
                 f"  least damping {cut['damping']:.3g} at θ = {cut['theta']:.4g} rad, below "
-                f"{settings.min_damping:g}: the next round keeps the gains' damping "
+                f"{settings.min_damping:g}: the next round asks the gains for "
+                f"{cut['target']:.3g}{' (what their bounds allow)' if cut['partial'] else ''} "
                 f"(condition {len(cuts)})"
             )
         resolved = errors.max() <= settings.refine_tolerance
-        if resolved and cut is None:
+        held = [
+            name for name in box if _on_trust_edge(result.gains[name], box[name], settings, name)
+        ]
+        if held:
+            log(f"  {', '.join(held)} at the edge of this round's trust region: it moves on")
+        if resolved and cut is None and not held:
             break
         last_round = round_number == settings.refine_rounds
         if last_round or mesh.intervals >= settings.max_intervals:
@@ -367,6 +412,12 @@ def _solve_rounds(
                     f"mesh refinement stopped at the {'round' if last_round else 'interval'} "
                     f"limit with a largest interval error of {errors.max():.2e} "
                     f"(tolerance {settings.refine_tolerance:.1e})"
+                )
+            if held:
+                warnings.append(
+                    f"the round limit came before {', '.join(held)} left the edge of the "
+                    f"gains' trust region (x{TRUST_FACTOR:g} a round from the start): raise "
+                    "optimize.refine.rounds"
                 )
             if cut is not None:
                 warnings.append(
@@ -382,6 +433,7 @@ def _solve_rounds(
         try:
             current = warm_guess(result, manoeuvre, settings, mesh, reference)
             current["gain_cuts"] = list(cuts)
+            current["gain_box"] = box = following
         except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
             _warn(
                 warnings,

@@ -203,14 +203,18 @@ def damping_cut(
     theta: np.ndarray,
     states: np.ndarray,
     required: float,
+    bounds: dict | None = None,
 ) -> dict | None:
     """A linear condition on the free gains that moves the least damped mode to ``required``.
 
     ``inputs_of(gains)`` gives the design's inputs for other gains. The least damped
     controlled mode over the states is found, and its damping ζ(g) at that θ linearised
     in the free gains by central differences (steps of 1e-3 of each gain, at least 1e-5):
-    ``Σ ∂ζ/∂g_k g_k >= required - ζ(g0) + Σ ∂ζ/∂g_k g0_k``, or None when ζ(g0) already
-    meets ``required``.
+    ``Σ ∂ζ/∂g_k g_k >= target - ζ(g0) + Σ ∂ζ/∂g_k g0_k``, or None when ζ(g0) already
+    meets ``required``. The target is ``required``, or, where the linearisation cannot
+    reach it within the gains' ``bounds`` (name -> (low, high)), ζ(g0) plus 80 % of what
+    it can reach there (``partial`` is then True): a condition the bounds make
+    infeasible would end the design (measured: IPOPT Infeasible_Problem_Detected).
     """
     inputs = inputs_of(gains)
     worst = least_damped_mode(
@@ -234,10 +238,20 @@ def damping_cut(
         plus = damping({**gains, name: gains[name] + step})
         minus = damping({**gains, name: max(gains[name] - step, 0.0)})
         gradient[name] = (plus - minus) / (gains[name] + step - max(gains[name] - step, 0.0))
-    rhs = required - worst["damping"] + sum(gradient[n] * gains[n] for n in free)
+    target, partial = required, False
+    if bounds is not None:
+        reach = sum(
+            max(gradient[n] * (bounds[n][1] - gains[n]), gradient[n] * (bounds[n][0] - gains[n]))
+            for n in free
+        )
+        if worst["damping"] + reach < required:
+            target, partial = worst["damping"] + 0.8 * max(reach, 0.0), True
+    rhs = target - worst["damping"] + sum(gradient[n] * gains[n] for n in free)
     return {
         "coefficients": gradient,
         "lower": rhs,
         "damping": worst["damping"],
+        "target": target,
+        "partial": partial,
         "theta": worst["theta"],
     }

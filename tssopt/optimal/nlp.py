@@ -155,7 +155,15 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
     return options, warnings
 
 
+# A warm-started refinement round starts at the last optimum, with a small barrier.
 _WARM_START_OPTIONS = {"ipopt.mu_init": 1e-5}
+# With a lagged mechanism (and its gains' trust region) also the monotone barrier.
+# Measured on retrieve_e005_mechanism.yaml: with the adaptive strategy the third round's
+# barrier rose from 1e-6 to 3e-2 in two iterations and the round was lost after 150 (and
+# 150 more in the fallback); monotone rounds took 15-26. For the ideal mechanism's
+# designs monotone is worse: retrieve3's warm rounds 15-27 -> 78-138 iterations,
+# deploy_min_time's 18-23 -> 51-100, retrieve_e005's 6-8 -> 11-13.
+_LAGGED_WARM_START_OPTIONS = {"ipopt.mu_strategy": "monotone"}
 
 
 # IPOPT iterations of one attempt (unless optimize.solver sets max_iter). The bundled
@@ -224,8 +232,10 @@ def solve_collocation(
     transcription = Transcription(manoeuvre, settings, mesh, guess)
     options, warnings = ipopt_options(settings, verbose)
     if warm_start:
-        for key, value in _WARM_START_OPTIONS.items():
-            options.setdefault(key, value)
+        lagged = _LAGGED_WARM_START_OPTIONS if manoeuvre.mechanism_size else {}
+        for key, value in {**_WARM_START_OPTIONS, **lagged}.items():
+            if key not in settings.ipopt and key.removeprefix("ipopt.") not in settings.ipopt:
+                options[key] = value
     nlp = {"x": transcription.w, "f": transcription.f, "g": transcription.g}
     started = time.perf_counter()
     exact = options.pop("exact_derivatives", True)

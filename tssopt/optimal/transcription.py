@@ -258,6 +258,7 @@ class Transcription:
         self.warnings = list(self._nlp_point["warnings"])
         self._map_points()
         self._cuts = tuple(guess.get("gain_cuts", ()))
+        self._gain_box = dict(guess.get("gain_box", {}))
         self._add_constraints()
         self._add_objective(guess.get("reference_terms") or {})
         self._add_derivatives()
@@ -714,7 +715,7 @@ class Transcription:
             for row in rows:
                 bound_row("Y", row, -limit, limit, range(1, slices["Y"][1][1]))
         for k, name in enumerate(self.free_gains):
-            low, high = settings.gain_bounds[name]
+            low, high = self._gain_box.get(name, settings.gain_bounds[name])
             index = slices["G"][0].start + k
             lbw[index] = low / w_scale[index]
             ubw[index] = high / w_scale[index]
