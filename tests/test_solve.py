@@ -129,16 +129,17 @@ def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(tmp_path):
 
 @pytest.mark.slow
 def test_a_damping_requirement_moves_the_gains_until_the_loop_meets_it(tmp_path):
-    """min_damping 0.2 on the mechanism's design (its optimum has 0.144): the rounds add
+    """min_damping 0.2 on the mechanism's design (its optimum has 0.143): the rounds add
     linear conditions on the gains until the least damped mode meets it, in the replay
-    too; the design pays for the damping in attitude (measured 0.441 against 0.322)."""
+    too; the objective cannot beat the design without the requirement (0.3215; measured
+    0.3221, two conditions, 89 IPOPT iterations)."""
     out = tmp_path / "damped"
     arguments = ["-o", out, "-q", "--set=optimize.constraints.min_damping=0.2"]
     assert solve(PROBLEMS / "retrieve_e005_mechanism.yaml", *arguments) == 0
     summary = summary_of(out)
     assert summary["status"] == "optimal", summary["message"]
     assert summary["verification"]["modes"]["optimal"]["damping"] >= 0.2
-    assert 0.322 < summary["objective"]["weighted_total"]["optimal"] < 1.0
+    assert 0.3215 * (1 - 1e-3) < summary["objective"]["weighted_total"]["optimal"] < 1.0
     assert summary["verification"]["constraints_hold"]
 
 
