@@ -16,10 +16,10 @@ from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
 from tssopt.optimal.driver import gain_trust_region
 from tssopt.optimal.manoeuvre import manoeuvre_of
-from tssopt.optimal.modes import _accelerations, damping_cut, least_damped_mode
+from tssopt.optimal.modes import damping_cut, least_damped_mode
 from tssopt.optimal.settings import OcpSettings
 from tssopt.problem import ProblemError, load_problem, parse_problem, read_mapping
-from tssopt.simulate import IntegratorOptions, simulate
+from tssopt.simulate import IntegratorOptions, sampled_trajectory, simulate
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
 FIG5 = PROBLEMS / "fig5.yaml"
@@ -238,7 +238,8 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
     problem = _held_problem(2.0, gains)
     free = ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")
     theta = np.zeros(1)
-    state = np.concatenate((problem.initial_state(), np.zeros(4)))[None, :]
+    state = problem.initial_state()[None, :]
+    mechanism = np.zeros((1, 4))
 
     def inputs_of(values):
         return feedback_inputs(
@@ -248,18 +249,21 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
             time_constant=problem.inputs.offsets.time_constant,
         )
 
-    def damping(values):
+    def run_of(values):
         inputs = inputs_of(values)
-        return least_damped_mode(
-            problem.system,
-            inputs,
-            theta,
-            state,
-            _accelerations(problem.system, inputs, theta, state),
-        )["damping"]
+        return sampled_trajectory(problem.system, theta, state, inputs, mechanism=mechanism)
 
+    def damping(values):
+        run = run_of(values)
+        accelerations = run.accelerations
+        mode = least_damped_mode(
+            problem.system, inputs_of(values), theta, run.extended_states, accelerations
+        )
+        return mode["damping"]
+
+    run = run_of(gains)
     start = damping(gains)
-    cut = damping_cut(problem.system, inputs_of, gains, free, theta, state, start + 0.1)
+    cut = damping_cut(run, inputs_of, gains, free, start + 0.1)
     assert cut["damping"] == pytest.approx(start, rel=1e-12)
     gradient = cut["coefficients"]
     assert gradient["mu_alpha"] > 0 and gradient["nu_alpha"] < 0  # Routh: μ > T̂ ν
@@ -271,7 +275,7 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
     assert damping(moved) == pytest.approx(predicted, abs=1e-2 * abs(predicted - start))
     # The condition holds at g0 exactly when ζ(g0) >= required.
     assert sum(gradient[n] * gains[n] for n in free) < cut["lower"]
-    assert damping_cut(problem.system, inputs_of, gains, free, theta, state, start - 0.01) is None
+    assert damping_cut(run, inputs_of, gains, free, start - 0.01) is None
     # Bounds the linearisation cannot reach the target within: 80 % of what they allow.
     tight = {name: (0.9 * gains[name], 1.1 * gains[name]) for name in free}
     reach = sum(
@@ -279,7 +283,7 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
         for n in free
     )
     assert start + reach < start + 0.1  # the ±10 % box cannot give +0.1
-    partial = damping_cut(problem.system, inputs_of, gains, free, theta, state, start + 0.1, tight)
+    partial = damping_cut(run, inputs_of, gains, free, start + 0.1, tight)
     assert partial["partial"] and partial["target"] == pytest.approx(start + 0.8 * reach)
     best = {n: tight[n][1] if gradient[n] > 0 else tight[n][0] for n in free}
     assert sum(gradient[n] * best[n] for n in free) >= partial["lower"]  # feasible in the box

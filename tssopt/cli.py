@@ -248,8 +248,6 @@ def _least_damped_mode(problem, trajectory) -> dict | None:
     """The run's least damped pitch/roll mode (docs/optimize.md), None without offset control."""
     from tssopt.optimal.modes import least_damped_of_run
 
-    if len(trajectory.theta) < 2:
-        return None
     return least_damped_of_run(trajectory, problem.inputs, rate_unit=problem.scales.rate)
 
 

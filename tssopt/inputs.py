@@ -27,6 +27,7 @@ from tssopt.control import (
     TensionControl,
     TensionLaw,
 )
+from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
 from tssopt.params import SystemParameters
 
@@ -120,12 +121,15 @@ class Inputs:
             entries += [l0, dl0, near, far, forces[j]]
         return ca.vertcat(*entries)
 
-    def mechanism_rates(self, layout: Layout, theta, x, params, rate):
+    def mechanism_rates(self, layout: Layout, theta, x, params, eccentricity):
         """w' = d(a, c)/dθ of a lagged mechanism at the extended state x = (x, w).
 
-        ``rate`` is dθ/dτ (:func:`tssopt.kinematics.orbital_rate`): the lag's time
-        constant is in units of τ = Ω t.
+        The lag's time constant is in units of τ = Ω t, so w' carries 1/(dθ/dτ) of the
+        orbit (:func:`tssopt.kinematics.orbital_rate`). Empty for an ideal mechanism.
         """
+        if not self.lagged:
+            return ca.SX.zeros(0)
+        rate = orbital_rate(theta, eccentricity)
         parts = _split(params, self._sizes())
         model_state, offsets = x[: layout.n_states], x[layout.n_states :]
         commanded = self.offsets.commanded(layout, theta, model_state, parts[-2])

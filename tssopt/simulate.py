@@ -45,7 +45,6 @@ from tssopt.compiled import (
     jit_options,
 )
 from tssopt.inputs import Inputs
-from tssopt.kinematics import orbital_rate
 from tssopt.model import OUTPUT_NAMES, TetherArrayModel, build_model
 from tssopt.params import TWO_PI, SystemParameters
 from tssopt.trajectory import Trajectory
@@ -185,7 +184,7 @@ def _dae(model: TetherArrayModel, inputs: Inputs, method: str) -> dict:
     theta_start = ca.SX.sym("theta_start")
     theta = theta_start + s
     u = inputs.expression(layout, theta, x, law_p)
-    mechanism = _mechanism_rates(layout, inputs, theta, x, law_p, system_p[0])
+    mechanism = inputs.mechanism_rates(layout, theta, x, law_p, system_p[0])
     parameters = ca.vertcat(system_p, law_p, theta_start)
     if method == "idas-dae":
         return {
@@ -207,21 +206,13 @@ def _dae(model: TetherArrayModel, inputs: Inputs, method: str) -> dict:
     return {"t": s_mx, "x": x_mx, "p": p_mx, "ode": ca.vertcat(x_mx[nq:nx], ddq, mechanism_mx)}
 
 
-def _mechanism_rates(layout, inputs: Inputs, theta, x, law, eccentricity):
-    """The lagged offset mechanism's w' (empty for an ideal one), as an expression."""
-    if not inputs.lagged:
-        return ca.SX.zeros(0)
-    rate = orbital_rate(theta, eccentricity)
-    return inputs.mechanism_rates(layout, theta, x, law, rate)
-
-
 def mechanism_rate_function(layout, inputs: Inputs) -> ca.Function:
     """``w'(θ, x, law, e)`` of a lagged mechanism, x the extended state (x, w)."""
     theta = ca.SX.sym("theta")
     x = ca.SX.sym("x", layout.n_states + inputs.mechanism_size(layout))
     law = ca.SX.sym("law", len(inputs.parameter_values()))
     eccentricity = ca.SX.sym("e")
-    rates = _mechanism_rates(layout, inputs, theta, x, law, eccentricity)
+    rates = inputs.mechanism_rates(layout, theta, x, law, eccentricity)
     return ca.Function("mechanism_rates", [theta, x, law, eccentricity], [rates])
 
 

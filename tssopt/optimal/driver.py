@@ -148,7 +148,7 @@ def optimize(
             manoeuvre=manoeuvre,
             result=result,
             rounds=rounds,
-            collocation=_collocation_trajectory(problem, manoeuvre, result),
+            collocation=_collocation_trajectory(manoeuvre, result),
             baseline=baseline,
             terms=terms,
             weighted={k: weighted_total(v, settings, reference) for k, v in terms.items()},
@@ -251,16 +251,12 @@ def _damping_cut(manoeuvre: Manoeuvre, settings: OcpSettings, result: Collocatio
     """
     if not settings.min_damping or not settings.free_offset_gains:
         return None
-    theta, first = np.unique(result.theta, return_index=True)
-    samples = np.unique(np.linspace(0, theta.size - 1, 101).round().astype(int))
     laws = result.profile_laws()
     return damping_cut(
-        manoeuvre.system,
+        _collocation_trajectory(manoeuvre, result),
         lambda gains: manoeuvre.inputs(laws, gains),
         dict(result.gains),
         settings.free_gains,
-        theta[samples],
-        result.states[first][samples],
         settings.min_damping + DAMPING_MARGIN,
         bounds={name: box.get(name, settings.gain_bounds[name]) for name in settings.free_gains},
     )
@@ -497,7 +493,7 @@ def _round_record(
 
 def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Trajectory, dict]:
     """(the collocation solution as a trajectory, its IDAS replay, their verification)."""
-    collocation = _collocation_trajectory(problem, manoeuvre, result)
+    collocation = _collocation_trajectory(manoeuvre, result)
     unique = collocation.theta
     window = result.window
     replay_end = max(grid[-1], manoeuvre.theta_start + window)
@@ -512,12 +508,12 @@ def _replay(problem, manoeuvre, settings, result, grid) -> tuple[Trajectory, Tra
     return collocation, optimal, verify(result, collocation, optimal, manoeuvre, settings)
 
 
-def _collocation_trajectory(problem, manoeuvre, result: CollocationResult) -> Trajectory:
+def _collocation_trajectory(manoeuvre: Manoeuvre, result: CollocationResult) -> Trajectory:
     """The collocation solution at its distinct points, with the model's outputs there."""
     unique, first = np.unique(result.theta, return_index=True)
     nx = manoeuvre.layout.n_states
     return sampled_trajectory(
-        problem.system,
+        manoeuvre.system,
         unique,
         result.states[first, :nx],
         optimal_inputs(manoeuvre, result),

@@ -30,6 +30,7 @@ from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout, build_model
 from tssopt.optimal.physics import relative_coordinates
 from tssopt.params import SystemParameters
+from tssopt.simulate import sampled_trajectory
 from tssopt.trajectory import Trajectory
 
 __all__ = [
@@ -65,10 +66,7 @@ def _build(n_bodies: int, inputs: Inputs) -> ca.Function:
     z = ca.SX.sym("z", layout.n_coordinates)
     u = inputs.expression(layout, theta, state, law)
     residual = model.residual(theta, state[:nx], u, p, z)
-    if inputs.lagged:
-        rates = inputs.mechanism_rates(layout, theta, state, law, orbital_rate(theta, p[0]))
-    else:
-        rates = ca.SX.zeros(0)
+    rates = inputs.mechanism_rates(layout, theta, state, law, p[0])
     return ca.Function(
         "mode_jacobian",
         [theta, state, law, p, z],
@@ -181,56 +179,41 @@ def least_damped_of_run(
     )
 
 
-def _accelerations(system: SystemParameters, inputs: Inputs, theta, states) -> np.ndarray:
-    """q'' = M⁻¹F at extended states (M, n_states + mechanism)."""
-    model = build_model(system.n_bodies)
-    layout = model.layout
-    count = np.size(theta)
-    law = inputs.parameter_values()
-    u = inputs.function(layout).map(count)(np.reshape(theta, (1, count)), states.T, law)
-    model_states = states[:, : layout.n_states].T
-    values = model.accelerations.map(count)(
-        np.reshape(theta, (1, count)), model_states, u, system.vector()
-    )
-    return np.asarray(values).T
+def _mode_at(system: SystemParameters, inputs: Inputs, theta, states) -> dict | None:
+    """:func:`least_damped_mode` at extended states, with the model's q'' there."""
+    nx = build_model(system.n_bodies).layout.n_states
+    run = sampled_trajectory(system, theta, states[:, :nx], inputs, mechanism=states[:, nx:])
+    return least_damped_mode(system, inputs, run.theta, run.extended_states, run.accelerations)
 
 
 def damping_cut(
-    system: SystemParameters,
+    run: Trajectory,
     inputs_of,
     gains: dict,
     free: tuple[str, ...],
-    theta: np.ndarray,
-    states: np.ndarray,
     required: float,
     bounds: dict | None = None,
 ) -> dict | None:
     """A linear condition on the free gains that moves the least damped mode to ``required``.
 
-    ``inputs_of(gains)`` gives the design's inputs for other gains. The least damped
-    controlled mode over the states is found, and its damping ζ(g) at that θ linearised
-    in the free gains by central differences (steps of 1e-3 of each gain, at least 1e-5):
+    ``run`` is the design's trajectory, ``inputs_of(gains)`` its inputs for other gains.
+    The least damped controlled mode over the run (:func:`least_damped_of_run`) is found,
+    and its damping ζ(g) at that θ linearised in the free gains by central differences
+    (steps of 1e-3 of each gain, at least 1e-5):
     ``Σ ∂ζ/∂g_k g_k >= target - ζ(g0) + Σ ∂ζ/∂g_k g0_k``, or None when ζ(g0) already
     meets ``required``. The target is ``required``, or, where the linearisation cannot
     reach it within the gains' ``bounds`` (name -> (low, high)), ζ(g0) plus 80 % of what
     it can reach there (``partial`` is then True): a condition the bounds make
     infeasible would end the design (measured: IPOPT Infeasible_Problem_Detected).
     """
-    inputs = inputs_of(gains)
-    worst = least_damped_mode(
-        system, inputs, theta, states, _accelerations(system, inputs, theta, states)
-    )
+    worst = least_damped_of_run(run, inputs_of(gains))
     if worst is None or worst["damping"] >= required:
         return None
-    k = int(np.argmin(np.abs(theta - worst["theta"])))
-    at_theta, at_state = theta[k : k + 1], states[k : k + 1]
+    k = int(np.argmin(np.abs(run.theta - worst["theta"])))
+    at_theta, at_state = run.theta[k : k + 1], run.extended_states[k : k + 1]
 
     def damping(values):
-        changed = inputs_of(values)
-        mode = least_damped_mode(
-            system, changed, at_theta, at_state, _accelerations(system, changed, at_theta, at_state)
-        )
-        return mode["damping"]
+        return _mode_at(run.system, inputs_of(values), at_theta, at_state)["damping"]
 
     gradient = {}
     for name in free:

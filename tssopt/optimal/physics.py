@@ -138,11 +138,9 @@ def _point_input(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
 
 def _mechanism_rates(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
     """w' of a lagged mechanism at the extended state x (empty for an ideal one)."""
-    if not manoeuvre.mechanism_size:
-        return ca.SX.zeros(0)
     inputs, parameters = _point_parameters(manoeuvre, profile, gains)
-    rate = orbital_rate(theta, manoeuvre.system.eccentricity)
-    return inputs.mechanism_rates(manoeuvre.layout, theta, x, parameters, rate)
+    eccentricity = manoeuvre.system.eccentricity
+    return inputs.mechanism_rates(manoeuvre.layout, theta, x, parameters, eccentricity)
 
 
 def point_input_function(manoeuvre: Manoeuvre) -> ca.Function:
