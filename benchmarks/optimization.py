@@ -38,10 +38,13 @@ TARGETS_S = {
 }
 
 
-def solve_once(name: str, overrides: list[str], cache: str) -> dict:
+def solve_once(name: str, overrides: list[str], cache: str, code: str | None = None) -> dict:
     """One ``tssopt solve`` in a fresh process with the object cache ``cache``: wall time
-    and the summary's own split."""
+    and the summary's own split; ``code`` runs the tssopt of another checkout (its
+    directory, first on PYTHONPATH), on this checkout's problem files."""
     environment = dict(os.environ, TSSOPT_CACHE_DIR=cache)
+    if code is not None:
+        environment["PYTHONPATH"] = os.pathsep.join([code, environment.get("PYTHONPATH", "")])
     with tempfile.TemporaryDirectory() as directory:
         out = Path(directory) / "out"
         command = [sys.executable, "-m", "tssopt", "solve", str(PROBLEMS / f"{name}.yaml")]

@@ -30,6 +30,11 @@ _INTERVAL_INTEGRATORS = BoundedCache(8)
 ODE_FORM_BODIES = 3
 """Up to this many satellites the interval integrator is CVODES on the explicit ODE; beyond
 it, IDAS on the DAE (:func:`_interval_integrator`)."""
+OPTIMISED_BODIES = 6
+"""Up to this many satellites the interval integrator is compiled with gcc -O1, beyond it
+with -O0 (:func:`_interval_integrator`)."""
+COMPILED_BODIES = 8
+"""Beyond this many satellites (not measured) the interval integrator is interpreted."""
 ALGEBRAIC_ATOL = 1e-4
 """IDAS's absolute tolerance on q'' (suppressed from its error test, as in simulate)."""
 
@@ -46,13 +51,17 @@ def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) 
     x' = (q', M⁻¹F) (``z0`` is then empty), compiled with gcc -O1 in 12.9 s for two
     satellites and 27 s for three. Beyond, it is IDAS on the DAE of
     :func:`tssopt.simulate.simulate`'s default method, q'' algebraic (M q'' = F, ``z0`` its
-    first guess), compiled with -O0: IDAS needs the Jacobian of the residual, not that of a
-    symbolic linear solve. Measured for six satellites: the ODE's Jacobian was 53 MB of C
-    and gcc -O1 ran for over 8 minutes and 7.7 GB before it was stopped; the DAE's compiles
-    in 13.8 s and 1.1 GB (eight satellites: 39 s, 2.6 GB). The two forms give the same
-    interval errors to 1e-6 relative (measured on the bundled designs); the explicit form
-    is kept where it compiles because IPOPT's path in a warm-started round is sensitive
-    to its guess at that level (Fig. 4's rounds took 45 more iterations with the DAE's).
+    first guess): IDAS needs the Jacobian of the residual, not that of a symbolic linear
+    solve. For six satellites the ODE's Jacobian was 53 MB of C and gcc -O1 ran for over
+    8 minutes and 7.7 GB before it was stopped, so it ran interpreted; the DAE's compiles
+    with -O1 in 39 s (-O0: 13.8 s and 1.1 GB), and its check of 50 intervals took 2.9 s
+    against 6.3 s interpreted (the ODE) and 6.4 s at -O0. For eight satellites -O1 took
+    211 s (with another job running) and -O0 39 s and 2.6 GB, hence -O0 beyond
+    :data:`OPTIMISED_BODIES`, and none beyond :data:`COMPILED_BODIES`. The two forms
+    give the same interval errors to 1e-6 relative (measured on the bundled designs);
+    the explicit form is kept where it compiles because IPOPT's path in a warm-started
+    round is sensitive to its guess at that level (Fig. 4's rounds took 45 more
+    iterations with the DAE's).
     """
     ode_form = n_bodies <= ODE_FORM_BODIES
     key = (n_bodies, ode_form, inputs.structure(), rtol, jit)
@@ -98,7 +107,9 @@ def _build_interval_integrator(
         0.0,
         1.0,
         options,
-        jit=jit_options(("-O1",) if ode_form else ("-O0",)) if jit else None,
+        jit=jit_options(("-O1",) if n_bodies <= OPTIMISED_BODIES else ("-O0",))
+        if jit and n_bodies <= COMPILED_BODIES
+        else None,
         failure="compiling the interval integrator failed ({}); "
         "using CasADi's interpreter (slower)",
         stacklevel=7,
