@@ -20,30 +20,18 @@ import sys
 import tempfile
 from pathlib import Path
 
-from optimization import solve_once
+from optimization import satellite_overrides, solve_once
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-
-
-def _satellites(n: int) -> tuple[str, list[str]]:
-    ones = "[" + ", ".join(["1.0"] * (n - 1)) + "]"
-    return "retrieve3", [
-        f"system.bodies={n}",
-        f"system.f={ones}",
-        f"system.g={ones}",
-        "optimize.free=[profile]",
-        "optimize.mesh.intervals=50",
-        "optimize.refine.rounds=0",
-    ]
 
 
 CASES = {
     "fig5": ("retrieve_e005", []),
     "fig4": ("retrieve3", []),
     "fig3": ("deploy", []),
-    "sats4": _satellites(4),  # 4 satellites, profile only, 50 intervals, one round
-    "sats6": _satellites(6),
+    "sats4": ("retrieve3", satellite_overrides(4)),  # profile only, 50 intervals, one round
+    "sats6": ("retrieve3", satellite_overrides(6)),
 }
 
 

@@ -133,20 +133,24 @@ def interval_scaling(quick: bool, repeats: int) -> dict:
     return _sweep("retrieve_e005", cases, repeats)
 
 
+def satellite_overrides(n: int) -> list[str]:
+    """retrieve3.yaml's overrides for ``n`` equal satellites, the profile only, 50
+    intervals, one round."""
+    ones = "[" + ", ".join(["1.0"] * (n - 1)) + "]"
+    return [
+        f"system.bodies={n}",
+        f"system.f={ones}",
+        f"system.g={ones}",
+        "optimize.free=[profile]",
+        "optimize.mesh.intervals=50",
+        "optimize.refine.rounds=0",
+    ]
+
+
 def satellite_scaling(quick: bool, repeats: int) -> dict:
     """Fig. 4's retrieval with 2-6 satellites: the profile only, 50 intervals, one round."""
     bodies = (2, 3) if quick else (2, 3, 4, 6)
-    cases = {}
-    for n in bodies:
-        ones = "[" + ", ".join(["1.0"] * (n - 1)) + "]"
-        cases[str(n)] = [
-            f"system.bodies={n}",
-            f"system.f={ones}",
-            f"system.g={ones}",
-            "optimize.free=[profile]",
-            "optimize.mesh.intervals=50",
-            "optimize.refine.rounds=0",
-        ]
+    cases = {str(n): satellite_overrides(n) for n in bodies}
     return _sweep("retrieve3", cases, repeats)
 
 

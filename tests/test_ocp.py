@@ -9,7 +9,7 @@ from tssopt.optimal.guess import initial_guess
 from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.nlp import ipopt_options, solve_collocation
 from tssopt.optimal.physics import relative_coordinates
-from tssopt.optimal.refinement import interval_errors, refine_mesh, restarted_states
+from tssopt.optimal.refinement import interval_errors, refine_mesh
 from tssopt.optimal.settings import OcpSettings
 from tssopt.optimal.transcription import Transcription
 from tssopt.problem import load_problem
@@ -183,19 +183,11 @@ def test_hsl_solver_without_its_library_falls_back_to_mumps_with_a_warning(tmp_p
     assert options["ipopt.max_iter"] == 7 and options["ipopt.warm_start"] == "yes"
 
 
-@pytest.mark.parametrize("form", ["ode", "dae"])
 @pytest.mark.parametrize("profile", ["given sine law", "piecewise cubic"])
-def test_interval_errors_equal_idas_runs_restarted_at_each_interval(
-    fig5, profile, form, monkeypatch
-):
-    """interval_errors (the one cached, parametrised interval integrator: CVODES on the
-    explicit ODE, or IDAS on the DAE as beyond ODE_FORM_BODIES satellites) against
+def test_interval_errors_equal_idas_runs_restarted_at_each_interval(fig5, profile):
+    """interval_errors (CVODES through the one cached, parametrised integrator) against
     independent IDAS runs of the full input law, restarted at each interval's start."""
     import dataclasses
-
-    from tssopt.optimal import refinement
-
-    monkeypatch.setattr(refinement, "ODE_FORM_BODIES", 3 if form == "ode" else 1)
 
     settings = OcpSettings(
         intervals=12, free_profile=False, jit=False, grading="uniform", weights={"attitude": 1.0}
@@ -228,50 +220,3 @@ def test_interval_errors_equal_idas_runs_restarted_at_each_interval(
         assert errors[k] == pytest.approx(independent, rel=1e-3), (k, errors[k], independent)
         checked += errors[k] > 1e-6
     assert checked >= 2, errors
-
-
-def test_the_dae_and_ode_interval_integrators_replay_an_optimum_alike(fig5, monkeypatch):
-    """The warm start's chained replay (restarted_states with chained) and the interval
-    errors through IDAS on the DAE equal those through CVODES on the explicit ODE."""
-    from tssopt.optimal import refinement
-    from tssopt.optimal.grid import CollocationGrid
-
-    settings = OcpSettings(
-        intervals=12, free_profile=False, jit=False, grading="uniform", weights={"attitude": 1.0}
-    )
-    manoeuvre = manoeuvre_of(fig5, settings)
-    mesh = initial_mesh(manoeuvre, settings)
-    guess, _ = initial_guess("sine", manoeuvre, settings, mesh, None)
-    result, transcription, _ = solve_collocation(manoeuvre, settings, mesh, guess)
-    assert result.success, result.status
-    k, fraction = CollocationGrid.of(mesh, settings).locate(np.linspace(0.0, 1.0, 37))
-    runs = {}
-    for form, bodies in (("ode", 3), ("dae", 1)):
-        monkeypatch.setattr(refinement, "ODE_FORM_BODIES", bodies)
-        replay = restarted_states(result, manoeuvre, settings, k, fraction, chained=True)
-        runs[form] = (replay, interval_errors(result, manoeuvre, settings))
-    # The replays against one IDAS run of the whole window at rtol 1e-12.
-    theta = CollocationGrid.of(mesh, settings).theta(manoeuvre.theta_start, result.window)
-    places = theta[0] + np.linspace(0.0, 1.0, 37) * result.window
-    reference = simulate(
-        manoeuvre.system,
-        manoeuvre.initial_state,
-        places,
-        inputs=manoeuvre.inputs(result.profile_laws(), result.gains),
-        options=IntegratorOptions(rtol=1e-12, atol=1e-14),
-    ).extended_states
-    transform = relative_coordinates(transcription.layout)
-    scale = np.maximum(np.abs(transform @ result.states.T).max(axis=1), 1e-6)
-
-    def deviation(states):
-        return np.max(np.abs(transform @ (states - reference).T).max(axis=1) / scale)
-
-    # Both at their rtol 1e-10 over half an orbit of an undamped tether (measured:
-    # 1.7e-6 of the largest component's size apart, each as far from the reference).
-    assert deviation(runs["ode"][0]) < 1e-5
-    assert deviation(runs["dae"][0]) < 1e-5
-    assert deviation(runs["dae"][0]) < 3 * deviation(runs["ode"][0]) + 1e-9
-    # An interval error is a difference of states, so the two agree to the integrators'
-    # own accuracy in these units (above), not to a fraction of the error itself.
-    np.testing.assert_allclose(runs["dae"][1], runs["ode"][1], rtol=0, atol=3e-6)
-    assert runs["ode"][1].max() > 1e-4  # a mesh with errors worth comparing

@@ -192,12 +192,12 @@ def test_angular_momentum_screen_matches_eqs_9_and_10(name, overrides):
 
 
 def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkeypatch):
-    """If the integrator gives up in the interval-error check, the solve keeps the round it has,
+    """If CVODES gives up in the interval-error check, the solve keeps the round it has,
     verifies and writes it, and warns why the refinement stopped (no traceback)."""
     from tssopt.optimal import driver
 
     def failing(*args, **kwargs):
-        raise RuntimeError("Error in Function::call for 'interval'\nIDA_TOO_MUCH_WORK")
+        raise RuntimeError("Error in Function::call for 'interval'\nCV_TOO_MUCH_WORK")
 
     monkeypatch.setattr(driver, "interval_errors", failing)
     out = tmp_path / "out"
@@ -209,7 +209,7 @@ def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkey
     assert len(summary["ipopt"]["rounds"]) == 1
     assert summary["ipopt"]["rounds"][0]["max_interval_error"] is None
     assert any(
-        "interval-error check failed (IDA_TOO_MUCH_WORK)" in warning
+        "interval-error check failed (CV_TOO_MUCH_WORK)" in warning
         for warning in summary["warnings"]
     )
 

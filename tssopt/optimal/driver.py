@@ -368,7 +368,7 @@ def _solve_rounds(
         checked = time.perf_counter()
         try:
             errors = interval_errors(result, manoeuvre, settings)
-        except RuntimeError as error:  # the integrator gave up on an interval: keep this round
+        except RuntimeError as error:  # CVODES gave up on an interval: keep this round
             errors = np.full(mesh.intervals, np.nan)
             _warn(
                 warnings,

@@ -205,7 +205,7 @@ def initial_guess(kind, manoeuvre, settings, mesh, reference_terms) -> tuple[dic
 def warm_guess(result: CollocationResult, manoeuvre, settings, mesh, reference_terms) -> dict:
     """The next round's guess: the last optimum replayed onto the refined mesh's points.
 
-    The replay (the compiled interval integrator,
+    The replay (CVODES through the compiled interval integrator,
     :func:`~tssopt.optimal.refinement.restarted_states` with ``chained``) is dynamically
     consistent, so only the discretisation error of the new mesh remains. Measured on Fig. 4, IPOPT
     iterations of rounds 2-5: 15, 27, 15, 16 (an IDAS replay: 15, 15, 14, 16; restarting

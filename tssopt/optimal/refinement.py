@@ -1,6 +1,6 @@
 """Mesh refinement: the local error of every interval, and the refined mesh.
 
-The error of an interval is measured by integrating the model across it (CVODES or IDAS)
+The error of an interval is measured by integrating the model across it with CVODES
 from its collocation start state (:func:`interval_errors`), through one compiled
 integrator per model structure parametrised by the interval; :func:`refine_mesh`
 splits the intervals above the tolerance. :func:`restarted_states` is the same
@@ -27,89 +27,58 @@ __all__ = ["interval_errors", "refine_mesh", "restarted_states"]
 
 
 _INTERVAL_INTEGRATORS = BoundedCache(8)
-ODE_FORM_BODIES = 3
-"""Up to this many satellites the interval integrator is CVODES on the explicit ODE; beyond
-it, IDAS on the DAE (:func:`_interval_integrator`)."""
-OPTIMISED_BODIES = 6
-"""Up to this many satellites the interval integrator is compiled with gcc -O1, beyond it
-with -O0 (:func:`_interval_integrator`)."""
-COMPILED_BODIES = 8
-"""Beyond this many satellites (not measured) the interval integrator is interpreted."""
-ALGEBRAIC_ATOL = 1e-4
-"""IDAS's absolute tolerance on q'' (suppressed from its error test, as in simulate)."""
+# Compiling the interval integrator (the model's M⁻¹F and its Jacobian) with gcc -O1 took
+# 12.9 s for two satellites and 27 s for three; for six it ran for over 8 minutes and
+# 7.7 GB before it was stopped. Beyond this many satellites the integrator is interpreted.
+# Measured, tried and reverted: IDAS on the DAE (q'' algebraic) compiles for six in 39 s
+# (-O1), but its check of 50 intervals took 2.9 s against 3.2 s interpreted (CHANGELOG).
+COMPILED_INTERVAL_BODIES = 3
 
 
 def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) -> ca.Function:
-    """The model across one mesh interval, in s ∈ [0, 1]: ``xf(x0, z0, p)``.
+    """CVODES across one mesh interval, in s ∈ [0, 1]: ``xf(x0, p)``.
 
     ``p`` = (θ_k, h_k, the parameters of ``inputs``, the system vector), so one integrator
     (cached per model and input structure) serves every interval of every mesh and every
-    problem of that structure; with ``jit`` its functions are compiled to C once and kept
-    between runs (:mod:`tssopt.compiled`).
-
-    Up to :data:`ODE_FORM_BODIES` satellites it is CVODES on the explicit ODE
-    x' = (q', M⁻¹F) (``z0`` is then empty), compiled with gcc -O1 in 12.9 s for two
-    satellites and 27 s for three. Beyond, it is IDAS on the DAE of
-    :func:`tssopt.simulate.simulate`'s default method, q'' algebraic (M q'' = F, ``z0`` its
-    first guess): IDAS needs the Jacobian of the residual, not that of a symbolic linear
-    solve. For six satellites the ODE's Jacobian was 53 MB of C and gcc -O1 ran for over
-    8 minutes and 7.7 GB before it was stopped, so it ran interpreted; the DAE's compiles
-    with -O1 in 39 s (-O0: 13.8 s and 1.1 GB), and its check of 50 intervals took 2.9 s
-    against 6.3 s interpreted (the ODE) and 6.4 s at -O0. For eight satellites -O1 took
-    211 s (with another job running) and -O0 39 s and 2.6 GB, hence -O0 beyond
-    :data:`OPTIMISED_BODIES`, and none beyond :data:`COMPILED_BODIES`. The two forms
-    give the same interval errors to 1e-6 relative (measured on the bundled designs);
-    the explicit form is kept where it compiles because IPOPT's path in a warm-started
-    round is sensitive to its guess at that level (Fig. 4's rounds took 45 more
-    iterations with the DAE's).
+    problem of that structure; with ``jit`` (and at most ``COMPILED_INTERVAL_BODIES``
+    satellites) its functions are compiled to C once and kept between runs
+    (:mod:`tssopt.compiled`).
     """
-    ode_form = n_bodies <= ODE_FORM_BODIES
-    key = (n_bodies, ode_form, inputs.structure(), rtol, jit)
+    key = (n_bodies, inputs.structure(), rtol, jit)
     return _INTERVAL_INTEGRATORS.get(
-        key, lambda: _build_interval_integrator(n_bodies, inputs, rtol, jit, ode_form)
+        key, lambda: _build_interval_integrator(n_bodies, inputs, rtol, jit)
     )
 
 
-def _build_interval_integrator(
-    n_bodies: int, inputs: Inputs, rtol: float, jit: bool, ode_form: bool
-):
+def _build_interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool):
     model = build_model(n_bodies)
     layout = model.layout
     nq, nx = layout.n_coordinates, layout.n_states
-    n_states = nx + inputs.mechanism_size(layout)
-    symbol = ca.MX.sym if ode_form else ca.SX.sym
-    x = symbol("x", n_states)
-    s = symbol("s")
-    start, width = symbol("start"), symbol("width")
-    law = symbol("law", inputs.parameter_values().size)
-    system = symbol("system", layout.n_parameters)
+    x = ca.MX.sym("x", nx + inputs.mechanism_size(layout))
+    s = ca.MX.sym("s")
+    start, width = ca.MX.sym("start"), ca.MX.sym("width")
+    law = ca.MX.sym("law", inputs.parameter_values().size)
+    system = ca.MX.sym("system", layout.n_parameters)
     theta = start + s * width
+    u = inputs.function(layout)(theta, x, law)
+    z = model.accelerations(theta, x[:nx], u, system)
     mechanism = mechanism_rate_function(layout, inputs)(theta, x, law, system[0])
-    dae = {"x": x, "t": s, "p": ca.vertcat(start, width, law, system)}
+    dae = {
+        "x": x,
+        "t": s,
+        "p": ca.vertcat(start, width, law, system),
+        "ode": width * ca.vertcat(x[nq:nx], z, mechanism),
+    }
     options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
-    if ode_form:
-        u = inputs.function(layout)(theta, x, law)
-        z = model.accelerations(theta, x[:nx], u, system)
-    else:
-        z = ca.SX.sym("z", nq)
-        u = inputs.expression(layout, theta, x, law)
-        dae.update(z=z, alg=model.residual(theta, x[:nx], u, system, z))
-        options.update(
-            calc_ic=True,
-            suppress_algebraic=True,
-            abstolv=[1e-14] * n_states + [ALGEBRAIC_ATOL] * nq,
-        )
-    dae["ode"] = width * ca.vertcat(x[nq:nx], z, mechanism)
+    compiled = jit and n_bodies <= COMPILED_INTERVAL_BODIES
     return build_integrator(
         "interval",
-        "cvodes" if ode_form else "idas",
+        "cvodes",
         dae,
         0.0,
         1.0,
         options,
-        jit=jit_options(("-O1",) if n_bodies <= OPTIMISED_BODIES else ("-O0",))
-        if jit and n_bodies <= COMPILED_BODIES
-        else None,
+        jit=jit_options(("-O1",)) if compiled else None,
         failure="compiling the interval integrator failed ({}); "
         "using CasADi's interpreter (slower)",
         stacklevel=7,
@@ -122,8 +91,7 @@ def interval_errors(
     """Local error of every mesh interval, by integrating the model across it.
 
     From the collocation state at the start of each interval, the model (the solution's
-    profile and gains) is integrated by the interval integrator to the interval's end and
-    compared with
+    profile and gains) is integrated with CVODES to the interval's end and compared with
     the collocation state there, component by component in relative coordinates
     (χ, φ, γ, l, β, η and their rates), each over its largest magnitude in the solution
     (at least 1e-6). This is the interval's local truncation error; unlike the
@@ -175,8 +143,8 @@ def restarted_states(
     Returns
     -------
     numpy.ndarray, shape (M, manoeuvre.n_states)
-        Physical states x (extended by a lagged mechanism's), integrated by the interval
-        integrator with the solution's profile and gains.
+        Physical states x (extended by a lagged mechanism's), integrated by CVODES with
+        the solution's profile and gains.
     """
     layout = manoeuvre.layout
     N = result.mesh.intervals
@@ -194,7 +162,6 @@ def restarted_states(
     else:
         law_values = [manoeuvre.inputs(laws, result.gains)] * N
     integrator = _interval_integrator(layout.n_bodies, law_values[0], rtol, settings.jit)
-    ode_form = integrator.size1_in("z0") == 0  # no algebraic state: the explicit ODE
     system = manoeuvre.system.vector()
     law_parameters = np.column_stack([inputs.parameter_values() for inputs in law_values])
 
@@ -208,35 +175,18 @@ def restarted_states(
             )
         )
 
-    def algebraic(k, states) -> dict:
-        """The DAE form's first guess of its algebraic state at these interval starts, q''
-        there (nothing for the ODE form)."""
-        if ode_form:
-            return {}
-        count, places = np.size(k), result.theta[first[k]]
-        inputs = law_values[0].function(layout).map(count)
-        u = inputs(places, states.T, law_parameters[:, k])
-        accelerations = build_model(layout.n_bodies).accelerations.map(count)
-        z = accelerations(places, states[:, : layout.n_states].T, u, system)
-        return {"z0": np.asarray(z)}
-
     if chained:
-        accumulated = (["x0"], ["xf"]) if ode_form else (["x0", "z0"], ["xf", "zf"])
-        chain = integrator.mapaccum("chain", N, *accumulated)
-        x0 = result.states[:1]
-        solution = chain(x0=x0.T, p=parameters(np.arange(N), 1.0), **algebraic(np.arange(1), x0))
-        ends = np.asarray(solution["xf"]).T
-        starts = np.vstack((x0, ends[:-1]))
+        chain = integrator.mapaccum("chain", N, ["x0"], ["xf"])
+        ends = np.asarray(chain(x0=result.states[0], p=parameters(np.arange(N), 1.0))["xf"]).T
+        starts = np.vstack((result.states[:1], ends[:-1]))
     else:
         starts = result.states[first]
     states = starts[intervals].copy()
     moving = np.flatnonzero(fractions > 0)
     if moving.size:
         mapped = integrator.map(moving.size, "thread", 2)
-        k = intervals[moving]
-        p = parameters(k, fractions[moving])
-        solution = mapped(x0=states[moving].T, p=p, **algebraic(k, states[moving]))
-        states[moving] = np.asarray(solution["xf"]).T
+        p = parameters(intervals[moving], fractions[moving])
+        states[moving] = np.asarray(mapped(x0=states[moving].T, p=p)["xf"]).T
     return states
 
 
