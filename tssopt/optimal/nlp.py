@@ -127,9 +127,9 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
         # ordering (2) factors this KKT structure 2.8x faster than its automatic choice.
         "ipopt.nlp_scaling_method": "none",
         # IPOPT's least-squares estimate of the first multipliers costs one more KKT
-        # factorisation per round; here it is discarded (norm above 1000) anyway: Fig. 5
-        # takes the same iterations to the same objective without it, 0.92x the wall time
-        # (whole process, 3 pairs).
+        # factorisation per round, and on Fig. 5 it was discarded anyway (max |y_c| 2.4e3,
+        # above IPOPT's 1000): without it the same iterations reach the same objective in
+        # 0.92x the wall time (whole process, 3 pairs); deploy_profile's optimum moved 5e-7.
         "ipopt.constr_mult_init_max": 0.0,
         "ipopt.print_level": 5 if verbose else 0,
         "ipopt.print_frequency_iter": 1,
