@@ -238,8 +238,9 @@ def solve_collocation(
     options, warnings = ipopt_options(settings, verbose)
     if warm_start:
         lagged = _LAGGED_WARM_START_OPTIONS if manoeuvre.mechanism_size else {}
+        chosen = {ipopt_option(key, value)[0] for key, value in settings.ipopt.items()}
         for key, value in {**_WARM_START_OPTIONS, **lagged}.items():
-            if key not in settings.ipopt and key.removeprefix("ipopt.") not in settings.ipopt:
+            if key not in chosen:  # what the user set stays
                 options[key] = value
     nlp = {"x": transcription.w, "f": transcription.f, "g": transcription.g}
     started = time.perf_counter()
