@@ -20,13 +20,15 @@ initial:
 tethers:
   - {law: sine, from: 200, to: 2000, orbits: 0.25, start: 0.0}
 control:
-  # The gains tssopt solve problems/deploy.yaml found for the sine law (stage 1; the
-  # baseline of this file is therefore the sine law with these gains):
+  # The gains-only optimum of Fig. 3 for the ideal mechanism (what deploy.yaml designed
+  # before it had a mechanism: every gain on a bound of optimize.gains; the baseline of
+  # this file is therefore the sine law with these gains):
   offset: {mu_alpha: 2.0, nu_alpha: 10.0, mu_phi: 0.5, nu_phi: 50.0}
   tension: {mu_l: 100.0, nu_l: 0.0}
 simulate: {orbits: 1.0, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)
-  # Stage 2 of Fig. 3's design: the deployment profile for the gains of stage 1.
+  # The deployment profile alone for those gains (deploy.yaml designs profile and gains
+  # together, for a real mechanism).
   free: [profile]
   objective: {attitude: 1.0, effort: 1.0e-2}   # each term relative to its reference
   attitude_weights: {chi: 1.0, phi: 1.0, gamma: 0.0, eta: 0.0}

@@ -29,10 +29,10 @@ def summary_of(directory: Path) -> dict:
 
 
 def test_start_gains_outside_their_bounds_are_named(tmp_path):
-    with pytest.raises(ProblemError, match=r"control\.offset\.mu_phi = 0\.001 .*\[0\.01, 0\.5\]"):
-        load_problem(PROBLEMS / "deploy.yaml", ["optimize.gains.mu_phi=[0.01, 0.5]"])
+    with pytest.raises(ProblemError, match=r"control\.offset\.mu_phi = 0\.01 .*\[0\.05, 0\.5\]"):
+        load_problem(PROBLEMS / "deploy.yaml", ["optimize.gains.mu_phi=[0.05, 0.5]"])
     out = tmp_path / "out"
-    code = solve(PROBLEMS / "deploy.yaml", "-o", out, "--set", "optimize.gains.mu_phi=[0.01,0.5]")
+    code = solve(PROBLEMS / "deploy.yaml", "-o", out, "--set", "optimize.gains.mu_phi=[0.05,0.5]")
     assert code == 2
     assert not out.exists()
 
@@ -95,8 +95,9 @@ def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
         assert totals["optimal"] < 0.95 * totals["baseline"]
     else:
         assert totals["optimal"] < totals["baseline"] / 3, totals
-    if name.startswith("deploy"):
-        # Fig. 3's steady state (the last half orbit), against the paper's figures.
+    if name == "deploy_profile":
+        # Fig. 3's steady state (the last half orbit) with the ideal mechanism and exact
+        # measurements, against the paper's figures.
         satellite = summary["metrics"]["optimal"]["satellites"][0]["max_abs_deg_last_half"]
         tether = summary["metrics"]["optimal"]["tethers"][0]
         for angle in ("chi", "phi", "gamma"):
@@ -105,22 +106,34 @@ def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
 
 
 @pytest.mark.slow
-def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(tmp_path):
-    """Fig. 5 with a 1 s lag and sensor noise (retrieve_e005_mechanism.yaml): the offset
-    speed plus the noise's reserve binds, να, μφ and νφ end inside their bounds (set by
-    that limit), the replay agrees, and the closed loop keeps its damping."""
-    out = tmp_path / "mechanism"
-    assert solve(PROBLEMS / "retrieve_e005_mechanism.yaml", "-o", out, "-q") == 0
+@pytest.mark.parametrize(
+    ("name", "inside"),
+    [
+        # Fig. 5, 1 s lag: μα goes to its lower bound (rate feedback is the noisiest).
+        ("retrieve_e005_mechanism", ("nu_alpha", "mu_phi", "nu_phi")),
+        # Fig. 3, profile and gains together, a 0.1 s lag at 1183 N: every gain inside.
+        ("deploy", ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")),
+    ],
+)
+def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(name, inside, tmp_path):
+    """A lagged mechanism with sensor noise: the offset speed plus the noise's reserve
+    binds, the gains end inside their bounds (set by that limit, not by the bounds), the
+    replay agrees, refinement needs no warning, and the closed loop keeps its damping."""
+    out = tmp_path / name
+    assert solve(PROBLEMS / f"{name}.yaml", "-o", out, "-q") == 0
     summary = summary_of(out)
     assert summary["status"] == "optimal", summary["message"]
     speed = summary["actuators"]["offset_speed"]
     assert speed["noise_reserve"] > 0.5 * speed["limit"]
     assert speed["resimulated"] + speed["noise_reserve"] == pytest.approx(speed["limit"], rel=2e-2)
     assert summary["verification"]["constraints"]["offset_speed"]["holds"]
+    assert summary["verification"]["agrees"]
     gains = summary["gains"]["optimal"]
-    bounds = {"nu_alpha": (0.0, 10.0), "mu_phi": (0.01, 0.5), "nu_phi": (0.0, 50.0)}
-    for name, (low, high) in bounds.items():
-        assert low + 1e-3 * high < gains[name] < high * (1 - 1e-3), (name, gains[name])
+    bounds = load_problem(PROBLEMS / f"{name}.yaml").optimize.gain_bounds
+    for gain in inside:
+        low, high = bounds[gain]
+        assert low + 1e-3 * high < gains[gain] < high * (1 - 1e-3), (gain, gains[gain])
+    assert not any("at its upper bound" in w or "trust region" in w for w in summary["warnings"])
     modes = summary["verification"]["modes"]
     assert modes["optimal"]["damping"] >= modes["min_damping"]
     totals = summary["objective"]["weighted_total"]
