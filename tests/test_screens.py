@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 from tssopt.cli import main
-from tssopt.optimal.screens import minimum_reel_time
+from tssopt.control import OFFSET_GAINS
+from tssopt.optimal.manoeuvre import manoeuvre_of
+from tssopt.optimal.modes import least_damped_mode
+from tssopt.optimal.screens import minimum_reel_time, start_damping_screen
+from tssopt.optimal.settings import DEFAULT_GAIN_BOUNDS
+from tssopt.problem import load_problem
+from tssopt.simulate import sampled_trajectory, simulate
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
 
@@ -87,3 +93,80 @@ def test_an_initial_state_that_breaks_a_tether_limit_is_refused(capsys, tmp_path
     )
     assert code == 2
     assert "min_strain = 0.001: tether 1 starts at strain 6.7e-05" in error
+
+
+def _fig3_with_a_mechanism(time_constant_s: float):
+    """deploy.yaml (Fig. 3, β0' = 280, 1183 N at the start, min_damping 0.1) with another
+    lag and the default gain bounds."""
+    return load_problem(
+        PROBLEMS / "deploy.yaml",
+        [
+            f"control.offset.time_constant_s={time_constant_s}",
+            "control.offset.mu_alpha=0.1",
+            "control.offset.mu_phi=0.01",
+            "optimize.gains={}",
+        ],
+    )
+
+
+def _screen(problem):
+    settings = problem.optimize
+    manoeuvre = manoeuvre_of(problem, settings)
+    theta = manoeuvre.theta_start + np.linspace(0.0, 1e-3, 3)
+    baseline = simulate(
+        problem.system,
+        manoeuvre.baseline_state,
+        theta,
+        inputs=problem.inputs,
+        options=problem.options,
+    )
+    started = time.perf_counter()
+    screen = start_damping_screen(baseline, manoeuvre, settings, problem.scales.rate)
+    return screen, manoeuvre, baseline, time.perf_counter() - started
+
+
+def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
+    """At Fig. 3's start the tension (1183 N) makes the pitch and roll loop far faster
+    than a 1 s mechanism: no gains within the default bounds damp it to 0.1 (measured
+    best 0.021, a 0.28 s period), a 0.1 s mechanism does better (0.071) but not enough.
+    The best damping is the least damped mode of the gains it names, and no worse than
+    the file's own gains'."""
+    slow, manoeuvre, baseline, wall = _screen(_fig3_with_a_mechanism(1.0))
+    assert wall < 10.0
+    assert slow is not None and slow["damping"] < 0.1
+    message = slow["message"]
+    assert "optimize.constraints.min_damping = 0.1" in message
+    assert "control.offset.time_constant_s" in message and "lag 1 s" in message
+    assert f"{slow['mode']['period_s']:.3g} s" in message
+    for name in OFFSET_GAINS:
+        low, high = DEFAULT_GAIN_BOUNDS[name]
+        assert low <= slow["gains"][name] <= high
+    problem = _fig3_with_a_mechanism(1.0)
+
+    def damping(gains):
+        inputs = manoeuvre.inputs(manoeuvre.sine_laws(), gains)
+        run = sampled_trajectory(
+            problem.system,
+            baseline.theta[:1],
+            baseline.states[:1],
+            inputs,
+            mechanism=baseline.mechanism[:1],
+        )
+        return least_damped_mode(
+            problem.system, inputs, run.theta, run.extended_states, run.accelerations
+        )["damping"]
+
+    assert damping(slow["gains"]) == pytest.approx(slow["damping"], rel=1e-9)
+    assert damping(dict(manoeuvre.gains)) <= slow["damping"]
+    fast, *_ = _screen(_fig3_with_a_mechanism(0.1))
+    assert fast is not None and slow["damping"] < fast["damping"] < 0.1
+
+
+def test_the_damping_screen_is_silent_where_the_gains_can_meet_it():
+    """The bundled mechanism files (Fig. 5's 1 s lag, Fig. 3's 0.1 s): their own gains
+    damp the start beyond 0.1, so no warning; and the ideal mechanism has no lag to
+    screen."""
+    for name in ("retrieve_e005_mechanism", "deploy"):
+        assert _screen(load_problem(PROBLEMS / f"{name}.yaml"))[0] is None, name
+    ideal = load_problem(PROBLEMS / "retrieve_e005.yaml", ["optimize.constraints.min_damping=0.1"])
+    assert _screen(ideal)[0] is None

@@ -38,7 +38,7 @@ from tssopt.optimal.nlp import (
     solve_collocation,
 )
 from tssopt.optimal.refinement import interval_errors, refine_mesh
-from tssopt.optimal.screens import initial_state_refusals, reel_refusals
+from tssopt.optimal.screens import initial_state_refusals, reel_refusals, start_damping_screen
 from tssopt.optimal.settings import GUESSES, OFFSET_GAINS, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
     actuator_peaks,
@@ -134,6 +134,10 @@ def optimize(
     if screen is not None:
         warnings.append(screen)
         log(f"warning: {screen}")
+    damping = start_damping_screen(baseline, manoeuvre, settings, problem.scales.rate)
+    if damping is not None:
+        warnings.append(damping["message"])
+        log(f"warning: {damping['message']}")
     result, rounds, interrupted = _solve_rounds(
         manoeuvre, settings, mesh, first, reference, warnings, verbose, log
     )
@@ -389,7 +393,8 @@ def _solve_rounds(
             cuts.append(cut)
             log(
                 f"  least damping {cut['damping']:.3g} at θ = {cut['theta']:.4g} rad, below "
-                f"{settings.min_damping:g}: the next round asks the gains for "
+                f"{settings.min_damping + DAMPING_MARGIN:g} (min_damping + {DAMPING_MARGIN:g}): "
+                "the next round asks the gains for "
                 f"{cut['target']:.3g}{' (what their bounds allow)' if cut['partial'] else ''} "
                 f"(condition {len(cuts)})"
             )
@@ -415,7 +420,7 @@ def _solve_rounds(
                     f"gains' trust region (x{TRUST_FACTOR:g} a round from the start): raise "
                     "optimize.refine.rounds"
                 )
-            if cut is not None:
+            if cut is not None and cut["damping"] < settings.min_damping:
                 warnings.append(
                     f"the round limit came before the closed loop's damping reached "
                     f"optimize.constraints.min_damping = {settings.min_damping:g} "

@@ -10,6 +10,11 @@ infeasible (or never did); each check is a bound no design can beat:
 - the initial state, which no design changes: its strain against ``min_strain`` and its
   tension against ``max_tension``.
 
+:func:`start_damping_screen` estimates, by a grid over ``optimize.gains``, whether any
+gains let a lagged offset mechanism damp the pitch and roll loop at the window's start as
+``min_damping`` asks: it warns (a grid is no proof), in seconds, where IPOPT would search
+for minutes.
+
 The angular-momentum screen of the spin condition (eq. 9/10) is
 :func:`tssopt.optimal.manoeuvre.spin_screen`: an estimate with rigid tethers, so it
 warns rather than refuses.
@@ -17,16 +22,23 @@ warns rather than refuses.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 
+from tssopt.control import OFFSET_GAINS
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.settings import OcpSettings
 from tssopt.params import TWO_PI
 from tssopt.trajectory import Trajectory
 
-__all__ = ["initial_state_refusals", "minimum_reel_time", "reel_refusals"]
+__all__ = [
+    "initial_state_refusals",
+    "minimum_reel_time",
+    "reel_refusals",
+    "start_damping_screen",
+]
 
 
 def minimum_reel_time(
@@ -119,3 +131,103 @@ def initial_state_refusals(
                 f"{settings.max_tension * newtons:.4g} N: the initial spin already overloads it"
             )
     return refusals
+
+
+START_GRID = 4
+"""Values per free offset gain in :func:`start_damping_screen` (4⁴ = 256 closed loops)."""
+
+
+def _grid_values(low: float, high: float) -> np.ndarray:
+    """``START_GRID`` values spanning [low, high] geometrically (0 and three decades up
+    to ``high`` when ``low`` is 0)."""
+    if low > 0:
+        return np.geomspace(low, high, START_GRID)
+    if high <= 0:
+        return np.array([low, high])
+    return np.concatenate(([low], np.geomspace(1e-3 * high, high, START_GRID - 1)))
+
+
+def start_damping_screen(
+    baseline: Trajectory, manoeuvre: Manoeuvre, settings: OcpSettings, rate: float | None
+) -> dict | None:
+    """The best damping of the pitch and roll loop at θ_start over a grid of the gains.
+
+    With a lagged offset mechanism and ``min_damping``, the least damped controlled mode
+    (:func:`tssopt.optimal.modes.least_damped_mode`) is found at the initial state, which
+    every design shares (the baseline run's first sample, the mechanism at rest), for the
+    file's gains and for every point of a grid over the free offset gains' bounds
+    (``optimize.gains``; :data:`START_GRID` values each, the fixed gains as given).
+
+    Parameters
+    ----------
+    rate : float or None
+        Ω [rad/s] (the problem's scales), to state the mode's period and the lag in s.
+
+    Returns
+    -------
+    dict or None
+        None when the screen does not apply (no lag, no ``min_damping``) or some grid
+        point meets ``min_damping``; else ``damping`` (the best found), its ``gains``,
+        ``mode`` and ``message``, a warning that names the limit.
+    """
+    from tssopt.optimal.modes import least_damped_mode
+
+    if not settings.min_damping or not manoeuvre.mechanism_size:
+        return None
+    free = [name for name in OFFSET_GAINS if name in settings.free_gains]
+    axes = [_grid_values(*settings.gain_bounds[name]) for name in free]
+    first = int(np.searchsorted(baseline.theta, manoeuvre.theta_start - 1e-12))
+    theta = baseline.theta[first : first + 1]
+    states = baseline.extended_states[first : first + 1]
+    accelerations_of = _start_accelerations(baseline, manoeuvre, theta, states)
+    best = None
+    for values in itertools.chain([()], itertools.product(*axes)):
+        gains = dict(manoeuvre.gains, **dict(zip(free, values, strict=False)))
+        inputs = manoeuvre.inputs(manoeuvre.sine_laws(), gains)
+        mode = least_damped_mode(
+            baseline.system, inputs, theta, states, accelerations_of(inputs), rate_unit=rate
+        )
+        if mode is None:
+            continue
+        if mode["damping"] >= settings.min_damping:
+            return None
+        if best is None or mode["damping"] > best["damping"]:
+            best = {"damping": mode["damping"], "gains": gains, "mode": mode}
+    if best is None:
+        return None
+    mode = best["mode"]
+    if rate is not None:
+        period = f"{mode['period_s']:.3g} s" if mode.get("period_s") else "not oscillating"
+        lag = f"{manoeuvre.time_constant / rate:.3g} s"
+    else:
+        period = (
+            f"{2 * math.pi / mode['oscillation']:.3g} rad of θ"
+            if mode["oscillation"]
+            else "not oscillating"
+        )
+        lag = f"T Ω = {manoeuvre.time_constant:.3g}"
+    best["message"] = (
+        f"optimize.constraints.min_damping = {settings.min_damping:g}: at the window's "
+        f"start no gains on a grid of optimize.gains ({START_GRID} values per free offset "
+        f"gain) damp the pitch and roll loop better than {best['damping']:.3g} (period "
+        f"{period}, the mechanism's lag {lag}; at "
+        + ", ".join(f"{name} = {best['gains'][name]:.3g}" for name in OFFSET_GAINS)
+        + "): this mechanism is too slow for this loop; a faster one "
+        "(control.offset.time_constant_s) or lower gain bounds may damp it"
+    )
+    return best
+
+
+def _start_accelerations(baseline: Trajectory, manoeuvre: Manoeuvre, theta, states):
+    """q'' = M⁻¹F at the start state for other inputs (the mechanism's own states given)."""
+    from tssopt.simulate import sampled_trajectory
+
+    nx = manoeuvre.layout.n_states
+
+    def accelerations(inputs):
+        run = sampled_trajectory(
+            baseline.system, theta, states[:, :nx], inputs, mechanism=states[:, nx:]
+        )
+        return run.accelerations
+
+    return accelerations
