@@ -330,3 +330,41 @@ def test_the_lag_reaches_the_design_when_the_start_gains_are_zero():
     manoeuvre = manoeuvre_of(problem, problem.optimize)
     assert manoeuvre.time_constant == pytest.approx(0.0011, rel=1e-12)
     assert manoeuvre.mechanism_size == 4
+
+
+def test_a_mode_the_reel_pumps_is_not_counted_as_the_loops(monkeypatch):
+    """Fig. 4's retrieval (three bodies, a 0.1 s lag) with the gains a design reached
+    (μα, μφ on their floors): at θ = 0.079 the frozen-θ analysis has a slow controlled
+    mode whose growth Re λ is exactly the reel's |l'|/l (the line's swing pumped by
+    retrieval, measured 1.3508 against 1.3523), 5.7 rad per rad: slower than ten times
+    the rate at which the system changes, so not counted; the least damped mode counted
+    is the fast, damped loop (0.23 at 450 rad per rad)."""
+    from tssopt.optimal import modes
+
+    gains = {"mu_alpha": 0.05, "nu_alpha": 4.378, "mu_phi": 0.01, "nu_phi": 7.09}
+    problem = load_problem(
+        PROBLEMS / "retrieve3.yaml",
+        [
+            "system.scales={mass: 25.0, length: 4.47213595, rate: 0.0011}",
+            "control.offset={"
+            + ", ".join(f"{k}: {v}" for k, v in gains.items())
+            + ", time_constant_s: 0.1}",
+            "optimize.gains={}",
+        ],
+    )
+    theta = np.linspace(0.0, 2 * np.pi * 0.1, 41)[:6]
+    run = simulate(
+        problem.system, problem.initial_state(), theta, inputs=problem.inputs, options=OPTIONS
+    )
+    assert run.success, run.message
+    sample = (run.theta[5:], run.extended_states[5:], run.accelerations[5:])
+    layout = Layout(3)
+    state = run.extended_states[5]
+    reel = abs(state[layout.rate(layout.length(0))]) / state[layout.length(0)]
+    counted = least_damped_mode(problem.system, problem.inputs, *sample)
+    monkeypatch.setattr(modes, "QUASI_STATIC_FACTOR", 0.0)
+    every = least_damped_mode(problem.system, problem.inputs, *sample)
+    growth = -every["damping"] * every["rate"]
+    assert every["damping"] < 0 and growth == pytest.approx(reel, rel=0.01)
+    assert every["rate"] < 10.0 * reel
+    assert counted["damping"] > 0.1 and counted["rate"] >= 10.0 * max(1.0, reel)

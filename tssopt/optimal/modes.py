@@ -14,6 +14,15 @@ A mode counts as controlled (pitch or roll) when more than half of its eigenvect
 in χ_i, φ_i, their rates and the mechanism's states, in relative coordinates. The yaw γ,
 which offsets do not act on, the tether's undamped axial vibration and the swings of the
 line are left out.
+
+A frozen-θ eigenvalue describes a mode only if the mode is much faster than the system
+changes: modes slower than :data:`QUASI_STATIC_FACTOR` times the sample's own rate of
+change, max(1, |l_j'|/l_j) per rad of θ (the orbit's and the reel's), are left out. Measured
+on Fig. 4's retrieval with a lagged mechanism: a slow in-plane mode of the middle
+satellite and the two tethers' rates at 4.9 rad per rad, "damping" -0.25, whose growth
+Re λ = 1.26 per rad is |l'|/l = 1.26 where the optimum reels in fast (the line's swing
+pumped by the retrieval, which the gains could not move: the damping condition could ask
+for -0.249 at most); it is the reel's transient, not a loop the offsets close.
 """
 
 from __future__ import annotations
@@ -35,6 +44,7 @@ from tssopt.trajectory import Trajectory
 
 __all__ = [
     "CONTROLLED_SHARE",
+    "QUASI_STATIC_FACTOR",
     "damping_cut",
     "least_damped_mode",
     "least_damped_of_run",
@@ -43,6 +53,9 @@ __all__ = [
 
 CONTROLLED_SHARE = 0.5
 """Least share of an eigenvector in pitch, roll and the mechanism for a controlled mode."""
+
+QUASI_STATIC_FACTOR = 10.0
+"""How much faster than the system's own rate of change a mode must be to be counted."""
 
 _JACOBIANS = BoundedCache(16)
 
@@ -84,6 +97,15 @@ def _controlled_rows(layout: Layout, mechanism: int) -> np.ndarray:
     return np.array(rows)
 
 
+def _rate_of_change(layout: Layout, state: np.ndarray) -> float:
+    """max(1, |l_j'|/l_j): how fast the orbit and the reels change the system [per rad]."""
+    reels = [
+        abs(state[layout.rate(layout.length(j))]) / abs(state[layout.length(j)])
+        for j in range(layout.n_tethers)
+    ]
+    return max([1.0, *reels])
+
+
 def least_damped_mode(
     system: SystemParameters,
     inputs: Inputs,
@@ -94,6 +116,9 @@ def least_damped_mode(
     rate_unit: float | None = None,
 ) -> dict | None:
     """The least damped controlled (pitch or roll) mode over samples of a run.
+
+    Modes slower than :data:`QUASI_STATIC_FACTOR` times the sample's rate of change
+    (max(1, |l_j'|/l_j)) are not counted: their frozen-θ eigenvalues describe nothing.
 
     Parameters
     ----------
@@ -134,9 +159,10 @@ def least_damped_mode(
         if mechanism:
             a[nx:] = d_mechanism
         eigenvalues, vectors = np.linalg.eig(transform @ a @ inverse)
+        slowest = QUASI_STATIC_FACTOR * _rate_of_change(layout, states[k])
         for value, vector in zip(eigenvalues, vectors.T, strict=True):
             magnitude = abs(value)
-            if magnitude == 0:
+            if magnitude < slowest:
                 continue
             weights = np.abs(vector) ** 2
             share = float(weights[controlled].sum() / weights.sum())
