@@ -29,12 +29,12 @@ PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
 CASES = {
     "fig5 retrieval (retrieve_e005)": ("retrieve_e005", []),
     "fig4 three-body retrieval (retrieve3)": ("retrieve3", []),
-    "fig3 deployment gains (deploy)": ("deploy", []),
+    "fig3 deployment, profile and gains (deploy)": ("deploy", []),
 }
 TARGETS_S = {
     "fig5 retrieval (retrieve_e005)": 10.0,
     "fig4 three-body retrieval (retrieve3)": 30.0,
-    "fig3 deployment gains (deploy)": 120.0,
+    "fig3 deployment, profile and gains (deploy)": 30.0,  # issue 13
 }
 
 
