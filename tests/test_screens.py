@@ -160,6 +160,15 @@ def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
     assert damping(dict(manoeuvre.gains)) <= slow["damping"]
     fast, *_ = _screen(_fig3_with_a_mechanism(0.1))
     assert fast is not None and slow["damping"] < fast["damping"] < 0.1
+    # With the gains fixed only the file's are judged, and the message says so.
+    fixed = load_problem(
+        PROBLEMS / "deploy.yaml",
+        ["control.offset.time_constant_s=1.0", "optimize.free=[profile]"],
+    )
+    held, *_ = _screen(fixed)
+    assert held is not None and held["damping"] < 0.1
+    assert "the file's offset gains (control.offset)" in held["message"]
+    assert "other gains may damp it" in held["message"]
 
 
 def test_the_damping_screen_is_silent_where_the_gains_can_meet_it():

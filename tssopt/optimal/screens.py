@@ -179,13 +179,13 @@ def start_damping_screen(
     first = int(np.searchsorted(baseline.theta, manoeuvre.theta_start - 1e-12))
     theta = baseline.theta[first : first + 1]
     states = baseline.extended_states[first : first + 1]
-    accelerations_of = _start_accelerations(baseline, manoeuvre, theta, states)
     best = None
     for values in itertools.chain([()], itertools.product(*axes)):
         gains = dict(manoeuvre.gains, **dict(zip(free, values, strict=False)))
         inputs = manoeuvre.inputs(manoeuvre.sine_laws(), gains)
+        accelerations = _accelerations(baseline, manoeuvre, theta, states, inputs)
         mode = least_damped_mode(
-            baseline.system, inputs, theta, states, accelerations_of(inputs), rate_unit=rate
+            baseline.system, inputs, theta, states, accelerations, rate_unit=rate
         )
         if mode is None:
             continue
@@ -206,28 +206,29 @@ def start_damping_screen(
             else "not oscillating"
         )
         lag = f"T Ω = {manoeuvre.time_constant:.3g}"
+    searched = (
+        f"no gains on a grid of optimize.gains ({START_GRID} values per free offset gain)"
+        if free
+        else "the file's offset gains (control.offset) do not"
+    )
     best["message"] = (
         f"optimize.constraints.min_damping = {settings.min_damping:g}: at the window's "
-        f"start no gains on a grid of optimize.gains ({START_GRID} values per free offset "
-        f"gain) damp the pitch and roll loop better than {best['damping']:.3g} (period "
-        f"{period}, the mechanism's lag {lag}; at "
+        f"start {searched} damp the pitch and roll loop better than {best['damping']:.3g} "
+        f"(period {period}, the mechanism's lag {lag}; at "
         + ", ".join(f"{name} = {best['gains'][name]:.3g}" for name in OFFSET_GAINS)
         + "): this mechanism is too slow for this loop; a faster one "
-        "(control.offset.time_constant_s) or lower gain bounds may damp it"
+        f"(control.offset.time_constant_s) or {'lower gain bounds' if free else 'other gains'}"
+        " may damp it"
     )
     return best
 
 
-def _start_accelerations(baseline: Trajectory, manoeuvre: Manoeuvre, theta, states):
-    """q'' = M⁻¹F at the start state for other inputs (the mechanism's own states given)."""
+def _accelerations(baseline: Trajectory, manoeuvre: Manoeuvre, theta, states, inputs):
+    """q'' = M⁻¹F at the given extended states for these inputs."""
     from tssopt.simulate import sampled_trajectory
 
     nx = manoeuvre.layout.n_states
-
-    def accelerations(inputs):
-        run = sampled_trajectory(
-            baseline.system, theta, states[:, :nx], inputs, mechanism=states[:, nx:]
-        )
-        return run.accelerations
-
-    return accelerations
+    run = sampled_trajectory(
+        baseline.system, theta, states[:, :nx], inputs, mechanism=states[:, nx:]
+    )
+    return run.accelerations
