@@ -14,7 +14,7 @@ from tssopt.inputs import feedback_inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
-from tssopt.optimal.driver import gain_trust_region
+from tssopt.optimal.driver import gain_trust_region, gains_meeting
 from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.modes import damping_cut, least_damped_mode
 from tssopt.optimal.settings import OcpSettings
@@ -301,6 +301,43 @@ def test_the_gains_trust_region_is_a_factor_of_three_with_a_lagged_mechanism():
     assert "nu_phi" not in box  # a gain at zero keeps its own bounds
     ideal = load_problem(PROBLEMS / "retrieve_e005.yaml")
     assert gain_trust_region(manoeuvre_of(ideal, ideal.optimize), ideal.optimize, centre) == {}
+
+
+def test_the_next_round_starts_from_the_nearest_gains_its_conditions_allow():
+    """A new damping condition is broken by the gains that made it; the warm start moves
+    them to the nearest gains (relatively) that meet it: on the condition, and there
+    g - g0 is parallel to diag(g0)² c (the least-squares step onto one half-space);
+    inside the box; and unchanged when the conditions already hold."""
+    problem = load_problem(PROBLEMS / "retrieve_e005_mechanism.yaml")
+    settings = problem.optimize
+    gains = {
+        "mu_alpha": 0.1,
+        "nu_alpha": 5.0,
+        "mu_phi": 0.1,
+        "nu_phi": 4.0,
+        "mu_l": 0.0,
+        "nu_l": 0.0,
+    }
+    free = settings.free_gains
+    coefficients = {"mu_alpha": 0.8, "nu_alpha": -0.002, "mu_phi": 0.3, "nu_phi": -0.004}
+    lower = sum(coefficients[n] * gains[n] for n in free) + 0.01  # broken by 0.01
+    cut = {"coefficients": coefficients, "lower": lower}
+    box = {name: (gains[name] / 3, gains[name] * 3) for name in free}
+    moved = gains_meeting(gains, [cut], box, settings)
+    value = sum(coefficients[n] * moved[n] for n in free)
+    assert value == pytest.approx(lower, abs=1e-9)
+    step = np.array([moved[n] - gains[n] for n in free])
+    direction = np.array([gains[n] ** 2 * coefficients[n] for n in free])
+    assert np.allclose(
+        step / np.linalg.norm(step), direction / np.linalg.norm(direction), atol=1e-4
+    )
+    for name in free:
+        assert box[name][0] <= moved[name] <= box[name][1]
+    assert moved["mu_l"] == 0.0
+    held = gains_meeting(
+        gains, [{"coefficients": coefficients, "lower": lower - 0.02}], box, settings
+    )
+    assert held == pytest.approx(gains)
 
 
 def test_simulate_reports_the_least_damped_mode(tmp_path):

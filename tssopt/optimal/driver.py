@@ -18,6 +18,7 @@ paper's sine law (the manoeuvre and the baseline) and its
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -231,6 +232,44 @@ def gain_trust_region(manoeuvre: Manoeuvre, settings: OcpSettings, centre) -> di
     return box
 
 
+def gains_meeting(gains: dict, cuts: list[dict], box: dict, settings: OcpSettings) -> dict:
+    """The free gains nearest to ``gains`` (relatively) that meet every damping condition.
+
+    Each condition (:func:`~tssopt.optimal.modes.damping_cut`) is linear in the free
+    gains, Σ c_k g_k >= lower, and a new one is broken by the gains of the round that
+    made it (that is why it was made). The next round's warm start replays these gains
+    instead, so IPOPT starts where its conditions hold: min Σ ((g_k - g0_k)/g0_k)²
+    subject to the conditions, within ``box`` (the next round's trust region) and
+    optimize.gains. The gains unchanged if that small problem has no solution.
+    """
+    from scipy.optimize import minimize
+
+    free = settings.free_gains
+    start = np.array([gains[name] for name in free])
+    scale = np.maximum(np.abs(start), 1e-6)
+    bounds = [box.get(name, settings.gain_bounds[name]) for name in free]
+    conditions = [
+        {
+            "type": "ineq",
+            "fun": lambda r, c=cut: (
+                sum(c["coefficients"].get(n, 0.0) * r[k] * scale[k] for k, n in enumerate(free))
+                - c["lower"]
+            ),
+        }
+        for cut in cuts
+    ]
+    found = minimize(
+        lambda r: float(np.sum((r - start / scale) ** 2)),
+        start / scale,
+        method="SLSQP",
+        bounds=[(low / s, high / s) for (low, high), s in zip(bounds, scale, strict=True)],
+        constraints=conditions,
+    )
+    if not found.success or min(condition["fun"](found.x) for condition in conditions) < -1e-9:
+        return dict(gains)
+    return {**gains, **{name: float(found.x[k] * scale[k]) for k, name in enumerate(free)}}
+
+
 def _on_trust_edge(value: float, edges: tuple, settings: OcpSettings, name: str) -> bool:
     """True when a gain ends on its trust region's edge where that is not its own bound."""
     bounds = settings.gain_bounds[name]
@@ -431,8 +470,13 @@ def _solve_rounds(
             mesh = refine_mesh(
                 mesh, errors, settings.refine_tolerance, settings.degree, settings.max_intervals
             )
+        start = result
+        if cut is not None:  # start the next round where its conditions hold
+            start = dataclasses.replace(
+                result, gains=gains_meeting(result.gains, cuts, following, settings)
+            )
         try:
-            current = warm_guess(result, manoeuvre, settings, mesh, reference)
+            current = warm_guess(start, manoeuvre, settings, mesh, reference)
             current["gain_cuts"] = list(cuts)
             current["gain_box"] = box = following
         except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
