@@ -18,10 +18,9 @@ paper's sine law (the manoeuvre and the baseline) and its
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -472,9 +471,7 @@ def _solve_rounds(
             )
         start = result
         if cut is not None:  # start the next round where its conditions hold
-            start = dataclasses.replace(
-                result, gains=gains_meeting(result.gains, cuts, following, settings)
-            )
+            start = replace(result, gains=gains_meeting(result.gains, cuts, following, settings))
         try:
             current = warm_guess(start, manoeuvre, settings, mesh, reference)
             current["gain_cuts"] = list(cuts)
