@@ -10,11 +10,11 @@ import pytest
 from tssopt.cli import main
 from tssopt.control import OFFSET_GAINS
 from tssopt.optimal.manoeuvre import manoeuvre_of
-from tssopt.optimal.modes import least_damped_mode
+from tssopt.optimal.modes import mode_at
 from tssopt.optimal.screens import minimum_reel_time, start_damping_screen
 from tssopt.optimal.settings import DEFAULT_GAIN_BOUNDS
 from tssopt.problem import load_problem
-from tssopt.simulate import sampled_trajectory, simulate
+from tssopt.simulate import simulate
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
 
@@ -141,20 +141,12 @@ def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
     for name in OFFSET_GAINS:
         low, high = DEFAULT_GAIN_BOUNDS[name]
         assert low <= slow["gains"][name] <= high
-    problem = _fig3_with_a_mechanism(1.0)
 
     def damping(gains):
         inputs = manoeuvre.inputs(manoeuvre.sine_laws(), gains)
-        run = sampled_trajectory(
-            problem.system,
-            baseline.theta[:1],
-            baseline.states[:1],
-            inputs,
-            mechanism=baseline.mechanism[:1],
-        )
-        return least_damped_mode(
-            problem.system, inputs, run.theta, run.extended_states, run.accelerations
-        )["damping"]
+        return mode_at(manoeuvre.system, inputs, baseline.theta[:1], baseline.extended_states[:1])[
+            "damping"
+        ]
 
     assert damping(slow["gains"]) == pytest.approx(slow["damping"], rel=1e-9)
     assert damping(dict(manoeuvre.gains)) <= slow["damping"]

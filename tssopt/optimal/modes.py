@@ -48,6 +48,7 @@ __all__ = [
     "damping_cut",
     "least_damped_mode",
     "least_damped_of_run",
+    "mode_at",
     "mode_jacobian",
 ]
 
@@ -205,11 +206,15 @@ def least_damped_of_run(
     )
 
 
-def _mode_at(system: SystemParameters, inputs: Inputs, theta, states) -> dict | None:
+def mode_at(
+    system: SystemParameters, inputs: Inputs, theta, states, *, rate_unit: float | None = None
+) -> dict | None:
     """:func:`least_damped_mode` at extended states, with the model's q'' there."""
     nx = build_model(system.n_bodies).layout.n_states
     run = sampled_trajectory(system, theta, states[:, :nx], inputs, mechanism=states[:, nx:])
-    return least_damped_mode(system, inputs, run.theta, run.extended_states, run.accelerations)
+    return least_damped_mode(
+        system, inputs, run.theta, run.extended_states, run.accelerations, rate_unit=rate_unit
+    )
 
 
 def damping_cut(
@@ -239,7 +244,7 @@ def damping_cut(
     at_theta, at_state = run.theta[k : k + 1], run.extended_states[k : k + 1]
 
     def damping(values):
-        return _mode_at(run.system, inputs_of(values), at_theta, at_state)["damping"]
+        return mode_at(run.system, inputs_of(values), at_theta, at_state)["damping"]
 
     gradient = {}
     for name in free:

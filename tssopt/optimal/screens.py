@@ -153,7 +153,7 @@ def start_damping_screen(
     """The best damping of the pitch and roll loop at θ_start over a grid of the gains.
 
     With a lagged offset mechanism and ``min_damping``, the least damped controlled mode
-    (:func:`tssopt.optimal.modes.least_damped_mode`) is found at the initial state, which
+    (:func:`tssopt.optimal.modes.mode_at`) is found at the initial state, which
     every design shares (the baseline run's first sample, the mechanism at rest), for the
     file's gains and for every point of a grid over the free offset gains' bounds
     (``optimize.gains``; :data:`START_GRID` values each, the fixed gains as given).
@@ -170,7 +170,7 @@ def start_damping_screen(
         point meets ``min_damping``; else ``damping`` (the best found), its ``gains``,
         ``mode`` and ``message``, a warning that names the limit.
     """
-    from tssopt.optimal.modes import least_damped_mode
+    from tssopt.optimal.modes import mode_at
 
     if not settings.min_damping or not manoeuvre.mechanism_size:
         return None
@@ -183,10 +183,7 @@ def start_damping_screen(
     for values in itertools.chain([()], itertools.product(*axes)):
         gains = dict(manoeuvre.gains, **dict(zip(free, values, strict=False)))
         inputs = manoeuvre.inputs(manoeuvre.sine_laws(), gains)
-        accelerations = _accelerations(baseline, manoeuvre, theta, states, inputs)
-        mode = least_damped_mode(
-            baseline.system, inputs, theta, states, accelerations, rate_unit=rate
-        )
+        mode = mode_at(baseline.system, inputs, theta, states, rate_unit=rate)
         if mode is None:
             continue
         if mode["damping"] >= settings.min_damping:
@@ -221,14 +218,3 @@ def start_damping_screen(
         " may damp it"
     )
     return best
-
-
-def _accelerations(baseline: Trajectory, manoeuvre: Manoeuvre, theta, states, inputs):
-    """q'' = M⁻¹F at the given extended states for these inputs."""
-    from tssopt.simulate import sampled_trajectory
-
-    nx = manoeuvre.layout.n_states
-    run = sampled_trajectory(
-        baseline.system, theta, states[:, :nx], inputs, mechanism=states[:, nx:]
-    )
-    return run.accelerations
