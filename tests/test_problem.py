@@ -11,7 +11,13 @@ import yaml
 from tssopt.control import OffsetControl, TensionControl
 from tssopt.laws import SineLaw, TableLaw
 from tssopt.model import build_model
-from tssopt.problem import ProblemError, apply_override, load_problem, parse_problem
+from tssopt.problem import (
+    ProblemError,
+    apply_override,
+    load_problem,
+    parse_problem,
+    parse_yaml,
+)
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
 
@@ -108,6 +114,28 @@ def test_overrides_set_values_by_key_path():
     assert problem.inputs.lengths[0].final_length == 1500.0
     assert problem.inputs.lengths[0].duration == 0.2
     assert isinstance(problem.inputs.tension, TensionControl)
+
+
+def test_numbers_with_an_exponent_are_numbers(tmp_path):
+    # YAML 1.1 (PyYAML) reads 1e-6 and 1.0e8 as strings; what a user means is a number.
+    assert parse_yaml("[1e-6, 1.0e8, -2E3, 1.5e+2, .5e1, 7, 1e, e5, x1e3]") == [
+        1e-6,
+        1e8,
+        -2000.0,
+        150.0,
+        5.0,
+        7,
+        "1e",
+        "e5",
+        "x1e3",
+    ]
+    data = yaml.safe_load((PROBLEMS / "retrieve_e005.yaml").read_text())
+    data["optimize"]["solver"] = {"tol": "1e-7"}  # as PyYAML would have read tol: 1e-7
+    text = yaml.safe_dump(data).replace("'1e-7'", "1e-7")
+    (tmp_path / "p.yaml").write_text(text)
+    assert "tol: 1e-7" in text
+    problem = load_problem(tmp_path / "p.yaml", ["optimize.solver.acceptable_tol=1e-5"])
+    assert problem.optimize.ipopt == {"tol": 1e-7, "acceptable_tol": 1e-5}
 
 
 @pytest.mark.parametrize(

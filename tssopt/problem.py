@@ -51,6 +51,7 @@ __all__ = [
     "apply_override",
     "load_problem",
     "parse_problem",
+    "parse_yaml",
     "read_mapping",
     "split_key_path",
 ]
@@ -224,7 +225,7 @@ def read_mapping(path: Path, what: str = "the problem file") -> dict:
     except OSError as error:
         raise ProblemError([f"cannot read {what} ({error.strerror})"]) from None
     try:
-        data = yaml.safe_load(text)
+        data = parse_yaml(text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -233,6 +234,29 @@ def read_mapping(path: Path, what: str = "the problem file") -> dict:
     if not isinstance(data, dict):
         raise ProblemError(["expected a mapping of keys at the top level"])
     return data
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML with YAML 1.2's numbers: ``1e-6``, ``1.0e8`` and ``-2E3`` are floats, not strings."""
+
+
+# PyYAML follows YAML 1.1, whose floats need a dot and a signed exponent: it reads 1e-6
+# and 1.0e8 as strings.
+# Most keys convert it anyway, but IPOPT's options (optimize.solver) are passed as written
+# and a sweep's values are applied as they come, so `tol: 1e-7` was refused as "wrong type".
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def parse_yaml(text: str) -> Any:
+    """The value of a YAML document, numbers read as YAML 1.2 reads them (``1e-6`` a float).
+
+    Raises ``yaml.YAMLError`` as :func:`yaml.safe_load` does.
+    """
+    return yaml.load(text, Loader=_Loader)  # a SafeLoader: no arbitrary objects
 
 
 _PATH_TOKEN = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
@@ -261,7 +285,7 @@ def apply_override(data: dict, assignment: str) -> None:
     if not keys:
         raise ValueError(f"--set {assignment!r}: empty key path")
     try:
-        value = yaml.safe_load(text)
+        value = parse_yaml(text)
     except yaml.YAMLError:
         raise ValueError(f"--set {path}: value {text!r} is not valid YAML") from None
     node: Any = data
