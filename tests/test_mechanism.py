@@ -16,7 +16,7 @@ from tssopt.model import Layout
 from tssopt.optimal.constraints import noise_reserves
 from tssopt.optimal.driver import gain_trust_region, gains_meeting
 from tssopt.optimal.manoeuvre import manoeuvre_of
-from tssopt.optimal.modes import damping_cut, least_damped_mode
+from tssopt.optimal.modes import damping_cut, least_damped_mode, unresolved_oscillations
 from tssopt.optimal.settings import OcpSettings
 from tssopt.problem import ProblemError, load_problem, parse_problem, read_mapping
 from tssopt.simulate import IntegratorOptions, sampled_trajectory, simulate
@@ -405,3 +405,32 @@ def test_a_mode_the_reel_pumps_is_not_counted_as_the_loops(monkeypatch):
     assert every["damping"] < 0 and growth == pytest.approx(reel, rel=0.01)
     assert every["rate"] < 10.0 * reel
     assert counted["damping"] > 0.1 and counted["rate"] >= 10.0 * max(1.0, reel)
+
+
+@pytest.mark.parametrize("mu_l", [0.0, 20.0])
+def test_the_oscillation_an_interval_cannot_resolve_is_the_tethers_axial_vibration(mu_l):
+    """Fig. 2a's line at rest: the axial vibration of two equal satellites on a spring of
+    stiffness C/l0 (strain energy C l0 ε²/2), ω² = C/(l0 m_red), m_red = 1/2, damped by
+    tension control at ζ = μl/(2 m_red ω), so that it oscillates at ω √(1 - ζ²); what the
+    spin adds to ω² (β'² terms, 25 against 1e6) is 1e-5 of it. Listed only where
+    |Im λ| h > 1 and |Re λ| h < 1."""
+    problem = load_problem(PROBLEMS / "fig2a.yaml", [f"control.tension.mu_l={mu_l}"])
+    state = problem.initial_state()
+    omega = np.sqrt(1.0e8 / (200.0 * 0.5))  # 1000 rad per rad of θ (e = 0)
+
+    def modes(width):
+        return unresolved_oscillations(problem.system, problem.inputs, 0.0, state, width)
+
+    zeta = mu_l / (2 * 0.5 * omega)
+    (axial,) = modes(0.01)
+    assert axial["oscillation"] == pytest.approx(omega * np.sqrt(1 - zeta**2), rel=1e-4)
+    assert axial["damping"] == pytest.approx(zeta, abs=1e-6)
+    assert axial["per_interval"] == pytest.approx(0.01 * axial["oscillation"], rel=1e-12)
+    assert set(axial["components"]) == {"l_1", "dl_1"}
+    assert modes(0.9 / omega) == []  # resolved: less than a radian of phase per interval
+    # At h = 0.1 the uncontrolled satellites' slower librations (tens of rad per rad) join.
+    fastest = modes(0.1)[0]
+    if mu_l:  # |Re λ| h = ζ ω h = 2: it dies out within the interval, collocation follows
+        assert fastest["oscillation"] < 0.1 * omega
+    else:  # undamped: unresolved at any width beyond 1/ω
+        assert fastest["per_interval"] == pytest.approx(0.1 * omega, rel=1e-4)

@@ -7,12 +7,15 @@ bundled problem files as shipped and check the claims of docs/optimize.md.
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tssopt import analytic
 from tssopt.cli import main
+from tssopt.model import build_model
 from tssopt.optimal import SOLVE_FILES
 from tssopt.optimal.manoeuvre import manoeuvre_of, predicted_final_spin_rate, spin_screen
+from tssopt.optimal.physics import relative_state_names
 from tssopt.problem import ProblemError, load_problem
 from tssopt.results import read_csv
 
@@ -76,6 +79,15 @@ def test_coarse_fig5_retrieval_beats_the_sine_law_and_is_verified(tmp_path):
     assert "strain_1" in optimal and "l0_1" in read_csv(out / "collocation.csv")
     report = (out / "report.md").read_text()
     assert "sine law" in report
+    # Refinement stops above its tolerance on this coarse mesh, and says where.
+    where = summary["mesh"]["largest_error_at"]
+    assert where["error"] == summary["mesh"]["largest_interval_error"] > 1e-4
+    assert where["component"] in relative_state_names(build_model(2).layout)
+    assert 0.0 <= where["theta"] < where["theta"] + where["width"] <= np.pi + 1e-9
+    assert all(mode["per_interval"] > 1.0 for mode in where["unresolved"])
+    place = f"in {where['component']} at θ = {where['theta']:.4g} rad"
+    assert any("mesh refinement stopped" in w and place in w for w in summary["warnings"])
+    assert f"the largest interval error is {place}" in report
     # Nothing computed is overwritten without --force.
     again = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q")
     assert again == 2
@@ -212,7 +224,7 @@ def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkey
     def failing(*args, **kwargs):
         raise RuntimeError("Error in Function::call for 'interval'\nCV_TOO_MUCH_WORK")
 
-    monkeypatch.setattr(driver, "interval_errors", failing)
+    monkeypatch.setattr(driver, "interval_error_components", failing)
     out = tmp_path / "out"
     settings = ["--set", "optimize.mesh.intervals=40", "--set", "optimize.refine.rounds=2"]
     code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *settings)

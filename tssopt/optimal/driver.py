@@ -29,7 +29,7 @@ from tssopt.compiled import error_line
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
-from tssopt.optimal.modes import damping_cut, least_damped_of_run
+from tssopt.optimal.modes import damping_cut, least_damped_of_run, unresolved_oscillations
 from tssopt.optimal.nlp import (
     CollocationResult,
     SolveInterrupted,
@@ -37,7 +37,8 @@ from tssopt.optimal.nlp import (
     fallback_settings,
     solve_collocation,
 )
-from tssopt.optimal.refinement import interval_errors, refine_mesh
+from tssopt.optimal.physics import relative_state_names
+from tssopt.optimal.refinement import interval_error_components, refine_mesh
 from tssopt.optimal.screens import initial_state_refusals, reel_refusals, start_damping_screen
 from tssopt.optimal.settings import GUESSES, OFFSET_GAINS, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
@@ -409,8 +410,10 @@ def _solve_rounds(
             return previous, rounds, False
         checked = time.perf_counter()
         try:
-            errors = interval_errors(result, manoeuvre, settings)
+            components = interval_error_components(result, manoeuvre, settings)
+            errors = components.max(axis=1)
         except RuntimeError as error:  # CVODES gave up on an interval: keep this round
+            components = None
             errors = np.full(mesh.intervals, np.nan)
             _warn(
                 warnings,
@@ -418,6 +421,8 @@ def _solve_rounds(
                 f"mesh refinement stopped: the interval-error check failed ({error_line(error)})",
             )
         rounds.append(_round_record(result, errors, time.perf_counter() - checked, failed_attempt))
+        if components is not None:
+            rounds[-1]["largest_error_at"] = _largest_error_at(manoeuvre, result, components)
         log(
             f"  IPOPT {result.status} after {result.iterations} iterations "
             f"({result.solve_time:.1f} s); largest interval error {errors.max():.2e}"
@@ -447,10 +452,18 @@ def _solve_rounds(
         last_round = round_number == settings.refine_rounds
         if last_round or mesh.intervals >= settings.max_intervals:
             if not resolved:
+                where = rounds[-1]["largest_error_at"]
+                where["unresolved"] = unresolved_oscillations(
+                    manoeuvre.system,
+                    optimal_inputs(manoeuvre, result),
+                    where["theta"],
+                    result.states[result.interval_start_index[where["interval"]]],
+                    where["width"],
+                )
                 warnings.append(
                     f"mesh refinement stopped at the {'round' if last_round else 'interval'} "
                     f"limit with a largest interval error of {errors.max():.2e} "
-                    f"(tolerance {settings.refine_tolerance:.1e})"
+                    f"(tolerance {settings.refine_tolerance:.1e}), {error_place_words(where)}"
                 )
             if held:
                 warnings.append(
@@ -505,6 +518,48 @@ NO_FALLBACK = ("Infeasible_Problem_Detected", "User_Requested_Stop")
 def _warn(warnings: list, log: Callable[[str], None], message: str) -> None:
     warnings.append(message)
     log(f"warning: {message}")
+
+
+def _largest_error_at(manoeuvre: Manoeuvre, result: CollocationResult, components) -> dict:
+    """Where a round's largest interval error is: the interval, its θ and width, the
+    component (relative coordinates) and that component's error."""
+    interval, component = np.unravel_index(np.argmax(components), components.shape)
+    names = relative_state_names(manoeuvre.layout, manoeuvre.mechanism_size)
+    return {
+        "interval": int(interval),
+        "theta": float(result.mesh_theta[interval]),
+        "width": float(result.mesh_theta[interval + 1] - result.mesh_theta[interval]),
+        "component": names[component],
+        "error": float(components[interval, component]),
+    }
+
+
+def error_place_words(where: dict) -> str:
+    """The place of the largest interval error in words, with the oscillations that the
+    interval there neither resolves nor damps (:func:`unresolved_oscillations`)."""
+    words = (
+        f"in {where['component']} at θ = {where['theta']:.4g} rad (an interval of "
+        f"{where['width']:.3g} rad)"
+    )
+    modes = where.get("unresolved") or []
+    if modes:
+        words += "; there " + ", ".join(
+            f"an oscillation at {m['oscillation']:.4g} rad per rad of θ ({_damping_words(m)}, "
+            f"mostly {' and '.join(m['components'])}) runs {m['per_interval']:.2g}x faster than "
+            "the interval resolves"
+            for m in modes[:2]
+        )
+        words += (
+            ": collocation damps what the model keeps, so smaller intervals are needed "
+            "wherever it rings (a damped oscillation dies out, an undamped one rings to the "
+            "window's end)"
+        )
+    return words
+
+
+def _damping_words(mode: dict) -> str:
+    """ζ in words: "undamped" below 1e-3 (a frozen-θ eigenvalue's ±1e-5 is not a growth)."""
+    return "undamped" if abs(mode["damping"]) < 1e-3 else f"ζ = {mode['damping']:.2g}"
 
 
 def _round_record(

@@ -37,7 +37,7 @@ from tssopt.control import OffsetControl
 from tssopt.inputs import Inputs
 from tssopt.kinematics import orbital_rate
 from tssopt.model import Layout, build_model
-from tssopt.optimal.physics import relative_coordinates
+from tssopt.optimal.physics import relative_coordinates, relative_state_names
 from tssopt.params import SystemParameters
 from tssopt.simulate import sampled_trajectory
 from tssopt.trajectory import Trajectory
@@ -50,6 +50,7 @@ __all__ = [
     "least_damped_of_run",
     "mode_at",
     "mode_jacobian",
+    "unresolved_oscillations",
 ]
 
 CONTROLLED_SHARE = 0.5
@@ -107,6 +108,18 @@ def _rate_of_change(layout: Layout, state: np.ndarray) -> float:
     return max([1.0, *reels])
 
 
+def _state_matrix(jacobian, layout: Layout, mechanism: int, point: tuple, acceleration):
+    """A = ∂(x, w)'/∂(x, w) at ``point`` = (θ, X, law, p), with the model's q'' there."""
+    nq, nx = layout.n_coordinates, layout.n_states
+    d_state, d_z, d_mechanism = (np.asarray(m, dtype=float) for m in jacobian(*point, acceleration))
+    a = np.zeros((nx + mechanism, nx + mechanism))
+    a[:nq, nq:nx] = np.eye(nq)  # q' = the rates
+    a[nq:nx] = -np.linalg.solve(d_z, d_state)  # M z = F: z = -M⁻¹ ∂R/∂X δX
+    if mechanism:
+        a[nx:] = d_mechanism
+    return a
+
+
 def least_damped_mode(
     system: SystemParameters,
     inputs: Inputs,
@@ -138,9 +151,7 @@ def least_damped_mode(
     """
     if not isinstance(inputs.offsets, OffsetControl):
         return None
-    model = build_model(system.n_bodies)
-    layout = model.layout
-    nq, nx = layout.n_coordinates, layout.n_states
+    layout = build_model(system.n_bodies).layout
     mechanism = inputs.mechanism_size(layout)
     jacobian = mode_jacobian(system.n_bodies, inputs)
     law, p = inputs.parameter_values(), system.vector()
@@ -149,16 +160,9 @@ def least_damped_mode(
     controlled = _controlled_rows(layout, mechanism)
     worst = None
     for k in range(np.size(theta)):
-        d_state, d_z, d_mechanism = (
-            np.asarray(m, dtype=float)
-            for m in jacobian(theta[k], states[k], law, p, accelerations[k])
+        a = _state_matrix(
+            jacobian, layout, mechanism, (theta[k], states[k], law, p), accelerations[k]
         )
-        size = nx + mechanism
-        a = np.zeros((size, size))
-        a[:nq, nq:nx] = np.eye(nq)  # q' = the rates
-        a[nq:nx] = -np.linalg.solve(d_z, d_state)  # M z = F: z = -M⁻¹ ∂R/∂X δX
-        if mechanism:
-            a[nx:] = d_mechanism
         eigenvalues, vectors = np.linalg.eig(transform @ a @ inverse)
         slowest = QUASI_STATIC_FACTOR * _rate_of_change(layout, states[k])
         for value, vector in zip(eigenvalues, vectors.T, strict=True):
@@ -269,3 +273,56 @@ def damping_cut(
         "partial": partial,
         "theta": worst["theta"],
     }
+
+
+def unresolved_oscillations(
+    system: SystemParameters, inputs: Inputs, theta: float, state, width: float
+) -> list[dict]:
+    """The modes at ``state`` that an interval of ``width`` [rad] neither resolves nor damps.
+
+    A mode of eigenvalue λ (frozen θ, as in :func:`least_damped_mode`, all modes counted)
+    is unresolved on an interval of width h when |Im λ| h > 1, more than a radian of its
+    phase in one interval, and |Re λ| h < 1, so it does not decay within the interval
+    either: Radau collocation damps such an oscillation where the model keeps it (its
+    stability function falls off along the imaginary axis), and the interval's error
+    check sees the difference. The stiff, well damped modes (|Re λ| h > 1) are not listed:
+    collocation is L-stable and follows their decay.
+
+    Returns
+    -------
+    list of dict
+        Fastest first: ``oscillation`` |Im λ| [rad per rad of θ], ``damping`` ζ,
+        ``per_interval`` |Im λ| h (how many times faster than the interval resolves) and
+        ``components``, the two largest components of the eigenvector
+        (:func:`~tssopt.optimal.physics.relative_state_names`).
+    """
+    layout = build_model(system.n_bodies).layout
+    mechanism = inputs.mechanism_size(layout)
+    nx = layout.n_states
+    run = sampled_trajectory(
+        system,
+        np.array([theta]),
+        np.asarray(state)[None, :nx],
+        inputs,
+        mechanism=np.asarray(state)[None, nx:],
+    )
+    jacobian = mode_jacobian(system.n_bodies, inputs)
+    point = (theta, run.extended_states[0], inputs.parameter_values(), system.vector())
+    a = _state_matrix(jacobian, layout, mechanism, point, run.accelerations[0])
+    transform = relative_coordinates(layout, mechanism)
+    eigenvalues, vectors = np.linalg.eig(transform @ a @ np.linalg.inv(transform))
+    names = relative_state_names(layout, mechanism)
+    found = []
+    for value, vector in zip(eigenvalues, vectors.T, strict=True):
+        if value.imag <= 0 or value.imag * width <= 1.0 or abs(value.real) * width >= 1.0:
+            continue
+        largest = np.argsort(-np.abs(vector))[:2]
+        found.append(
+            {
+                "oscillation": float(value.imag),
+                "damping": float(-value.real / abs(value)),
+                "per_interval": float(value.imag * width),
+                "components": [names[i] for i in largest],
+            }
+        )
+    return sorted(found, key=lambda mode: -mode["oscillation"])

@@ -14,7 +14,7 @@ import numpy as np
 from tssopt.control import GAINS
 from tssopt.metrics import trajectory_metrics
 from tssopt.optimal.constraints import LIMIT_LABELS
-from tssopt.optimal.driver import OptimizationReport
+from tssopt.optimal.driver import OptimizationReport, error_place_words
 from tssopt.optimal.settings import OBJECTIVE_TERMS
 from tssopt.params import TWO_PI
 
@@ -126,17 +126,16 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
             "degree": report.settings.degree,
             "points": report.settings.points,
             # Of the round kept (a failed refinement round has none).
-            "largest_interval_error": next(
-                (
-                    r["max_interval_error"]
-                    for r in reversed(report.rounds)
-                    if np.isfinite(r["max_interval_error"])
-                ),
-                None,
-            ),
+            "largest_interval_error": _kept_round(report).get("max_interval_error"),
+            "largest_error_at": _kept_round(report).get("largest_error_at"),
         },
         "problem": problem.echo(),
     }
+
+
+def _kept_round(report: OptimizationReport) -> dict:
+    """The record of the last round with interval errors (the round whose optimum is kept)."""
+    return next((r for r in reversed(report.rounds) if np.isfinite(r["max_interval_error"])), {})
 
 
 def write_solution(
@@ -319,6 +318,9 @@ def _report_markdown(
             f"{entry['iterations']} iterations ({entry['solve_time_s']:.1f} s), largest "
             f"interval error {entry['max_interval_error']:.2e}"
         )
+    where = _kept_round(report).get("largest_error_at")
+    if where is not None:
+        lines.append(f"- the largest interval error is {error_place_words(where)}")
     if plots:
         lines += ["", "![profile](profile.png)", "", "![tethers](tethers.png)", ""]
         lines += ["![attitude](attitude.png)", ""]

@@ -23,7 +23,7 @@ from tssopt.optimal.physics import relative_coordinates
 from tssopt.optimal.settings import OcpSettings
 from tssopt.simulate import mechanism_rate_function
 
-__all__ = ["interval_errors", "refine_mesh", "restarted_states"]
+__all__ = ["interval_error_components", "interval_errors", "refine_mesh", "restarted_states"]
 
 
 _INTERVAL_INTEGRATORS = BoundedCache(8)
@@ -104,6 +104,20 @@ def interval_errors(
     numpy.ndarray, shape (N,)
         The largest relative error of each interval.
     """
+    return np.max(interval_error_components(result, manoeuvre, settings, rtol), axis=1)
+
+
+def interval_error_components(
+    result: CollocationResult, manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
+) -> np.ndarray:
+    """The relative error of every component of every interval (:func:`interval_errors`).
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, manoeuvre.n_states)
+        |integrated - collocated| at each interval's end over each component's largest
+        magnitude, in relative coordinates (:func:`~tssopt.optimal.physics.relative_state_names`).
+    """
     layout = manoeuvre.layout
     d = settings.degree
     N = result.mesh.intervals
@@ -113,7 +127,7 @@ def interval_errors(
     transform = relative_coordinates(layout, manoeuvre.mechanism_size)
     error = (integrated - ends) @ transform.T
     scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
-    return np.max(np.abs(error) / scale, axis=1)
+    return np.abs(error) / scale
 
 
 def restarted_states(
