@@ -52,12 +52,27 @@ def solve(path: Path, directory: Path, timeout: float) -> dict:
         "rounds": len(summary["ipopt"]["rounds"]),
         "fallback": any(r.get("fallback") for r in summary["ipopt"]["rounds"]),
         "largest_interval_error": summary["mesh"]["largest_interval_error"],
+        # Where it is, and the oscillations there that the interval cannot resolve.
+        "largest_error_at": summary["mesh"].get("largest_error_at"),
         "constraints_hold": verification.get("constraints_hold"),
         "agrees": verification.get("agrees"),
         "gains_at_bounds": [w for w in summary["warnings"] if "bound" in w and "gain" in w],
         "objective": summary["objective"]["weighted_total"],
         "message": summary["message"],
     }
+
+
+def _where(row: dict) -> str:
+    """The largest interval error's component and θ, and the fastest oscillation there
+    that its interval does not resolve."""
+    where = row.get("largest_error_at")
+    if not where:
+        return ""
+    text = f"in {where['component']} at θ = {where['theta']:.3g}"
+    modes = where.get("unresolved") or []
+    if modes:
+        text += f" ({modes[0]['oscillation']:.0f} rad/rad, {modes[0]['per_interval']:.1f}x)"
+    return text
 
 
 def main() -> None:
@@ -78,7 +93,7 @@ def main() -> None:
                 f"{path.name:30s} {row['status']:11s} {row['wall_s']:6.1f} s "
                 f"{row.get('ipopt_iterations', '-')!s:>5} it  "
                 f"error {row.get('largest_interval_error') or float('nan'):.1e}  "
-                f"bounds {len(row.get('gains_at_bounds', []))}",
+                f"bounds {len(row.get('gains_at_bounds', []))}  {_where(row)}",
                 flush=True,
             )
             results_path.write_text(json.dumps(results, indent=2) + "\n")
