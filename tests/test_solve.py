@@ -355,3 +355,21 @@ def test_a_failed_refinement_round_keeps_the_round_before_it(tmp_path, monkeypat
     assert summary["mesh"]["largest_interval_error"] == first["max_interval_error"]
     assert code == 0 and summary["status"] == "optimal"
     assert any("the optimum of round 1 (40 intervals" in w for w in summary["warnings"])
+
+
+def test_the_place_of_the_largest_error_names_the_oscillation_and_what_damps_it():
+    from tssopt.optimal.driver import error_place_words
+
+    where = {"component": "dchi_2", "theta": 0.1928, "width": 0.0119}
+    axial = {"oscillation": 460.7, "damping": 2e-5, "per_interval": 5.48}
+    libration = {"oscillation": 120.0, "damping": 0.05, "per_interval": 1.4}
+    assert error_place_words(where) == "in dchi_2 at θ = 0.1928 rad (an interval of 0.0119 rad)"
+    words = error_place_words({**where, "unresolved": [{**axial, "components": ["dl_1", "l_1"]}]})
+    assert "an oscillation at 460.7 rad per rad of θ (undamped, mostly dl_1 and l_1)" in words
+    assert "runs 5.5x faster than the interval resolves" in words
+    assert "control.tension.mu_l" in words
+    words = error_place_words(
+        {**where, "unresolved": [{**libration, "components": ["dphi_1", "phi_1"]}]}
+    )
+    assert "(ζ = 0.05, mostly dphi_1 and phi_1)" in words
+    assert "control.tension" not in words

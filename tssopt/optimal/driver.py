@@ -554,6 +554,13 @@ def error_place_words(where: dict) -> str:
             "wherever it rings (a damped oscillation dies out, an undamped one rings to the "
             "window's end)"
         )
+        if any(name.lstrip("d").startswith("l_") for m in modes[:2] for name in m["components"]):
+            # Measured on Fig. 5: mu_l = 10, nu_l = 0.002 took refinement from 2.7e-4 to
+            # 8.0e-5 (its 1e-4 tolerance) in the same 5 rounds, to the same objective.
+            words += (
+                "; a tether's axial vibration is damped by the reel's tension loop, "
+                "control.tension.mu_l (ζ = μl / (2 m_red ω))"
+            )
     return words
 
 
