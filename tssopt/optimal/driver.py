@@ -555,11 +555,13 @@ def error_place_words(where: dict) -> str:
             "window's end)"
         )
         if any(name.lstrip("d").startswith("l_") for m in modes[:2] for name in m["components"]):
-            # Measured on Fig. 5: mu_l = 10, nu_l = 0.002 took refinement from 2.7e-4 to
-            # 8.0e-5 (its 1e-4 tolerance) in the same 5 rounds, to the same objective.
+            # Measured with mu_l = 10, nu_l = 0.002: Fig. 5's refinement went from 2.7e-4
+            # to 8.0e-5 (its 1e-4 tolerance) to the same objective; Fig. 4's from 2.6e-4
+            # to 7.0e-4 (docs/optimize.md, "Known limits"). A fact, not a cure.
             words += (
                 "; a tether's axial vibration is damped by the reel's tension loop, "
-                "control.tension.mu_l (ζ = μl / (2 m_red ω))"
+                "control.tension.mu_l (ζ = μl / (2 m_red ω)), which on Fig. 5 let "
+                "refinement reach its tolerance and on Fig. 4 did not"
             )
     return words
 
