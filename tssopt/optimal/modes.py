@@ -210,12 +210,17 @@ def least_damped_of_run(
     )
 
 
+def _with_accelerations(system: SystemParameters, inputs: Inputs, theta, states) -> Trajectory:
+    """Samples at θ of extended states (x, w), with the model's q'' there."""
+    nx = build_model(system.n_bodies).layout.n_states
+    return sampled_trajectory(system, theta, states[:, :nx], inputs, mechanism=states[:, nx:])
+
+
 def mode_at(
     system: SystemParameters, inputs: Inputs, theta, states, *, rate_unit: float | None = None
 ) -> dict | None:
     """:func:`least_damped_mode` at extended states, with the model's q'' there."""
-    nx = build_model(system.n_bodies).layout.n_states
-    run = sampled_trajectory(system, theta, states[:, :nx], inputs, mechanism=states[:, nx:])
+    run = _with_accelerations(system, inputs, theta, states)
     return least_damped_mode(
         system, inputs, run.theta, run.extended_states, run.accelerations, rate_unit=rate_unit
     )
@@ -298,14 +303,7 @@ def unresolved_oscillations(
     """
     layout = build_model(system.n_bodies).layout
     mechanism = inputs.mechanism_size(layout)
-    nx = layout.n_states
-    run = sampled_trajectory(
-        system,
-        np.array([theta]),
-        np.asarray(state)[None, :nx],
-        inputs,
-        mechanism=np.asarray(state)[None, nx:],
-    )
+    run = _with_accelerations(system, inputs, np.array([theta]), np.asarray(state)[None, :])
     jacobian = mode_jacobian(system.n_bodies, inputs)
     point = (theta, run.extended_states[0], inputs.parameter_values(), system.vector())
     a = _state_matrix(jacobian, layout, mechanism, point, run.accelerations[0])

@@ -92,6 +92,7 @@ def actuator_summary(report: OptimizationReport, problem: Problem) -> dict:
 def summary_of(report: OptimizationReport, problem: Problem) -> dict:
     """The JSON summary: status, solver, objective terms, gains, metrics, verification."""
     result = report.result
+    kept = _kept_round(report)  # the round whose optimum is kept (a failed one has no errors)
     return {
         "status": report.status,
         "message": report.message,
@@ -125,9 +126,8 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
             "intervals": result.mesh.intervals,
             "degree": report.settings.degree,
             "points": report.settings.points,
-            # Of the round kept (a failed refinement round has none).
-            "largest_interval_error": _kept_round(report).get("max_interval_error"),
-            "largest_error_at": _kept_round(report).get("largest_error_at"),
+            "largest_interval_error": kept.get("max_interval_error"),
+            "largest_error_at": kept.get("largest_error_at"),
         },
         "problem": problem.echo(),
     }
