@@ -30,8 +30,10 @@ CASES = {
     "fig5": ("retrieve_e005", []),
     "fig4": ("retrieve3", []),
     "fig3": ("deploy", []),
-    "sats4": ("retrieve3", satellite_overrides(4)),  # profile only, 50 intervals, one round
+    "sats3": ("retrieve3", satellite_overrides(3)),  # profile only, 50 intervals, one round
+    "sats4": ("retrieve3", satellite_overrides(4)),
     "sats6": ("retrieve3", satellite_overrides(6)),
+    "v04": ("variants/v04_retrieve3_short", []),  # three bodies, profile, a user's file
 }
 
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from tssopt import _object_cache, compiled
+from tssopt.model import build_model
 
 
 def _function():
@@ -52,3 +53,20 @@ def test_the_key_ignores_the_random_file_name_but_not_the_code(tmp_path, change)
         flags = ["-O2", "-fPIC", "-c"]
     key_changed = _object_cache.cache_key("gcc", [*flags, str(two), "-o", "b.o"], two, "b.o")
     assert key_changed != key_one
+
+
+def test_the_compile_flags_change_no_number(tmp_path, monkeypatch):
+    """gcc without its dominator optimisations (compile_flags) computes what -O1 does, to
+    the last bit: the flags only change how long gcc takes (compiled.compile_flags)."""
+    monkeypatch.setenv(compiled.CACHE_ENVIRONMENT, str(tmp_path))
+    residual = build_model(2).residual  # M q'' - F of two satellites (1658 instructions)
+    rng = np.random.default_rng(1)
+    point = [rng.standard_normal(residual.size_in(i)) for i in range(residual.n_in())]
+    plain = np.asarray(compiled.compile_function(residual, ("-O1",))(*point)).ravel()
+    chosen = np.asarray(compiled.compile_function(residual)(*point)).ravel()
+    assert np.array_equal(chosen, plain)
+    assert np.all(np.isfinite(plain)) and np.max(np.abs(plain)) > 1
+    if compiled._compiler_is_gcc():
+        assert compiled.compile_flags() == ("-O1", "-fno-tree-dominator-opts")
+    else:
+        assert compiled.compile_flags() == ("-O1",)

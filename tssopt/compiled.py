@@ -19,6 +19,7 @@ import io
 import os
 import shlex
 import shutil
+import subprocess
 import sys
 import tempfile
 import warnings
@@ -33,6 +34,7 @@ __all__ = [
     "build_integrator",
     "cache_directory",
     "captured_output",
+    "compile_flags",
     "compile_function",
     "error_line",
     "jit_options",
@@ -58,10 +60,42 @@ def cache_directory() -> Path | None:
     return Path(base) / "tssopt" / "objects"
 
 
+def _system_compiler() -> str | None:
+    return shutil.which("gcc") or shutil.which("cc")
+
+
+@functools.lru_cache(maxsize=1)
+def _compiler_is_gcc() -> bool:
+    compiler = _system_compiler()
+    if compiler is None:
+        return False
+    if Path(compiler).name.startswith("gcc"):
+        return True
+    try:
+        completed = subprocess.run([compiler, "--version"], capture_output=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return b"Free Software Foundation" in completed.stdout
+
+
+def compile_flags() -> tuple[str, ...]:
+    """The flags the collocation functions and the interval integrator are compiled with.
+
+    -O1, and with gcc without its dominator optimisations: on the large straight-line
+    functions CasADi generates they make gcc's register allocation most of the compile
+    time. Measured on the three-satellite collocation Hessian of a profile design
+    (`problems/variants/v04_retrieve3_short.yaml`, 68k instructions, 1.6 MB of C): 42.5 s
+    at -O1 and 6.0 s without them (v10_deploy3: 38.9 and 5.8 s); the code runs 6 % slower
+    (0.0340 against 0.0320 ms a point) and gives the same numbers to the last bit (IEEE
+    arithmetic either way). Two satellites' (5.7-6.5 s) and six's (88 s) are not helped.
+    """
+    return ("-O1", "-fno-tree-dominator-opts") if _compiler_is_gcc() else ("-O1",)
+
+
 def _compiler_command() -> str | None:
     """The ``compiler`` of CasADi's shell jit: the system compiler through the cache."""
     cache = cache_directory()
-    compiler = shutil.which("gcc") or shutil.which("cc")
+    compiler = _system_compiler()
     if cache is None or compiler is None:
         return None
     parts = (sys.executable, str(_WRAPPER), str(cache), compiler)
@@ -76,9 +110,10 @@ def jit_directory() -> str:
     return directory
 
 
-def jit_options(flags: tuple[str, ...] = ("-O1",)) -> dict:
+def jit_options(flags: tuple[str, ...] | None = None) -> dict:
     """CasADi Function options that compile it in the private directory (through the
-    object cache, when it is on)."""
+    object cache, when it is on), with ``flags`` or :func:`compile_flags`."""
+    flags = compile_flags() if flags is None else flags
     compiler = {"flags": list(flags), "directory": jit_directory(), "cleanup": False}
     command = _compiler_command()
     if command is not None:
@@ -107,8 +142,10 @@ def jit_workspace(enabled: bool = True):
         os.chdir(previous)
 
 
-def compile_function(function: ca.Function, flags: tuple[str, ...] = ("-O1",)) -> ca.Function:
-    """``function`` compiled to C (raises RuntimeError if compiling fails)."""
+def compile_function(function: ca.Function, flags: tuple[str, ...] | None = None) -> ca.Function:
+    """``function`` compiled to C, with ``flags`` or :func:`compile_flags` (raises
+    RuntimeError if compiling fails)."""
+    flags = compile_flags() if flags is None else flags
     with jit_workspace():
         return ca.Function(
             function.name() + "_c",

@@ -78,7 +78,7 @@ def _build_interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: 
         0.0,
         1.0,
         options,
-        jit=jit_options(("-O1",)) if compiled else None,
+        jit=jit_options() if compiled else None,
         failure="compiling the interval integrator failed ({}); "
         "using CasADi's interpreter (slower)",
         stacklevel=7,
