@@ -311,6 +311,9 @@ def test_a_point_over_its_timeout_is_stopped_and_recorded(tmp_path):
     assert not _finished(long, dataclasses.replace(sweep, timeout_s=60.0))
 
 
+POINTS = 24  # of the interrupted sweep
+
+
 def _sweep_process(path: Path, out: Path) -> subprocess.Popen:
     return subprocess.Popen(
         [sys.executable, "-m", "tssopt", "sweep", str(path), "-o", str(out), "--workers", "2"],
@@ -330,10 +333,12 @@ def _wait_for_rows(out: Path, count: int, process: subprocess.Popen, timeout: fl
 
 
 def test_ctrl_c_and_a_killed_sweep_lose_nothing_finished(tmp_path):
+    # 24 points: with 8 the whole sweep once finished (8/8 at 4.3 s) before the Ctrl-C
+    # sent after its second row arrived.
     path = write_sweep(
         tmp_path,
         set=["simulate.orbits=0.1", "simulate.samples_per_orbit=400"],
-        grid={"initial.spin_rate": {"start": 2.0, "stop": 3.4, "num": 8}},
+        grid={"initial.spin_rate": {"start": 2.0, "stop": 3.4, "num": POINTS}},
     )
     out = tmp_path / "out"
     process = _sweep_process(path, out)
@@ -372,7 +377,7 @@ def test_ctrl_c_and_a_killed_sweep_lose_nothing_finished(tmp_path):
     assert result.returncode == 0, result.stderr
     assert f"{len(finished)} kept" in result.stdout
     rows = rows_of(out)
-    assert len(rows) == 8 and all(r["exit_code"] == 0 for r in rows)
+    assert len(rows) == POINTS and all(r["exit_code"] == 0 for r in rows)
     assert all(p.stat().st_mtime_ns == finished[p] for p in finished)
 
 
