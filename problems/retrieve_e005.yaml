@@ -19,7 +19,12 @@ tethers:
   - {law: sine, from: 1000, to: 500, orbits: 0.1, start: 0.0}
 control:
   offset: {mu_alpha: 0.2, nu_alpha: 1.0, mu_phi: 0.05, nu_phi: 5.0}
-  tension: {mu_l: 0.0, nu_l: 0.0}
+  # The reel's tension loop, stated, not designed (as in deploy.yaml): Q_l = -mu_l (l' - l0')
+  # - nu_l (l - l0 - d) damps the tether's axial vibration that the retrieval excites,
+  # zeta ~ 0.02 at its 460 rad per rad. Without it (the paper's Fig. 5) that vibration
+  # rings to the window's end, which no mesh of this size resolves: refinement stopped
+  # at 2.7e-4 against its 1e-4 tolerance; with it, 8.0e-5 (measured, CHANGELOG).
+  tension: {mu_l: 10.0, nu_l: 0.002}
 simulate: {orbits: 0.5, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)
   free: [profile, offset_gains]

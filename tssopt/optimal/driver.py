@@ -463,7 +463,8 @@ def _solve_rounds(
                 warnings.append(
                     f"mesh refinement stopped at the {'round' if last_round else 'interval'} "
                     f"limit with a largest interval error of {errors.max():.2e} "
-                    f"(tolerance {settings.refine_tolerance:.1e}), {error_place_words(where)}"
+                    f"(tolerance {settings.refine_tolerance:.1e}), "
+                    f"{error_place_words(where, result.gains['mu_l'])}"
                 )
             if held:
                 warnings.append(
@@ -534,9 +535,10 @@ def _largest_error_at(manoeuvre: Manoeuvre, result: CollocationResult, component
     }
 
 
-def error_place_words(where: dict) -> str:
+def error_place_words(where: dict, mu_l: float = 0.0) -> str:
     """The place of the largest interval error in words, with the oscillations that the
-    interval there neither resolves nor damps (:func:`unresolved_oscillations`)."""
+    interval there neither resolves nor damps (:func:`unresolved_oscillations`); ``mu_l``
+    is the design's reel loop gain (control.tension.mu_l)."""
     words = (
         f"in {where['component']} at θ = {where['theta']:.4g} rad (an interval of "
         f"{where['width']:.3g} rad)"
@@ -558,11 +560,19 @@ def error_place_words(where: dict) -> str:
             # Measured with mu_l = 10, nu_l = 0.002: Fig. 5's refinement went from 2.7e-4
             # to 8.0e-5 (its 1e-4 tolerance) to the same objective; Fig. 4's from 2.6e-4
             # to 7.0e-4 (docs/optimize.md, "Known limits"). A fact, not a cure.
-            words += (
-                "; a tether's axial vibration is damped by the reel's tension loop, "
-                "control.tension.mu_l (ζ = μl / (2 m_red ω)), which on Fig. 5 let "
-                "refinement reach its tolerance and on Fig. 4 did not"
-            )
+            if mu_l > 0:
+                words += (
+                    f"; the reel's tension loop (control.tension.mu_l = {mu_l:g}) damps a "
+                    "tether's axial vibration by ζ = μl / (2 m_red ω): a stronger loop "
+                    "shortens its ringing, 1/(ζω) rad"
+                )
+            else:
+                words += (
+                    "; a tether's axial vibration is damped by the reel's tension loop, "
+                    "control.tension.mu_l (ζ = μl / (2 m_red ω)), which on Fig. 4 "
+                    "(retrieve3.yaml) did not let refinement reach its tolerance and on "
+                    "Fig. 5 (retrieve_e005.yaml, μl = 10) did"
+                )
     return words
 
 

@@ -320,7 +320,8 @@ def _report_markdown(
         )
     where = _kept_round(report).get("largest_error_at")
     if where is not None:
-        lines.append(f"- the largest interval error is {error_place_words(where)}")
+        words = error_place_words(where, report.result.gains["mu_l"])
+        lines.append(f"- the largest interval error is {words}")
     if plots:
         lines += ["", "![profile](profile.png)", "", "![tethers](tethers.png)", ""]
         lines += ["![attitude](attitude.png)", ""]
