@@ -145,7 +145,6 @@ def jit_workspace(enabled: bool = True):
 def compile_function(function: ca.Function, flags: tuple[str, ...] | None = None) -> ca.Function:
     """``function`` compiled to C, with ``flags`` or :func:`compile_flags` (raises
     RuntimeError if compiling fails)."""
-    flags = compile_flags() if flags is None else flags
     with jit_workspace():
         return ca.Function(
             function.name() + "_c",
