@@ -9,7 +9,13 @@ from tssopt.optimal.guess import initial_guess
 from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.nlp import ipopt_options, solve_collocation
 from tssopt.optimal.physics import relative_coordinates
-from tssopt.optimal.refinement import interval_errors, refine_mesh
+from tssopt.optimal.refinement import (
+    interval_ends,
+    interval_error_components,
+    interval_errors,
+    refine_mesh,
+    restarted_states,
+)
 from tssopt.optimal.settings import OcpSettings
 from tssopt.optimal.transcription import Transcription
 from tssopt.problem import load_problem
@@ -121,6 +127,28 @@ def test_refine_mesh_splits_where_the_error_is_and_respects_the_limit():
     assert limited.intervals == 12
     # The worst interval keeps its split; the lesser one gives up first.
     assert np.diff(limited.breakpoints)[0] == pytest.approx(0.2 / 8)
+
+
+def test_the_check_and_the_replay_run_at_once_give_the_numbers_of_each_alone(fig5):
+    """interval_ends runs the error check's integrations (each interval from its
+    collocation start) and the warm start's chain (from the initial state) on two threads
+    at once: both equal, to the last bit, what each gives when run alone."""
+    settings = OcpSettings(intervals=12, jit=False, grading="uniform", weights={"attitude": 1.0})
+    manoeuvre = manoeuvre_of(fig5, settings)
+    mesh = initial_mesh(manoeuvre, settings)
+    guess, _ = initial_guess("smooth", manoeuvre, settings, mesh, None)
+    result, _, _ = solve_collocation(manoeuvre, settings, mesh, guess)
+    assert result.success, result.status
+    local, chained = interval_ends(result, manoeuvre, settings)
+    every, ends = np.arange(mesh.intervals), np.ones(mesh.intervals)
+    alone = restarted_states(result, manoeuvre, settings, every, ends)
+    chain = restarted_states(result, manoeuvre, settings, every, ends, chained=True)
+    assert np.array_equal(local, alone) and np.array_equal(chained, chain)
+    assert not np.array_equal(local, chained)  # two different integrations
+    assert np.array_equal(
+        interval_errors(result, manoeuvre, settings),
+        np.max(interval_error_components(result, manoeuvre, settings, ends=local), axis=1),
+    )
 
 
 @pytest.mark.parametrize("lagged", [False, True], ids=["ideal mechanism", "lagged mechanism"])

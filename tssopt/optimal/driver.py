@@ -38,7 +38,7 @@ from tssopt.optimal.nlp import (
     solve_collocation,
 )
 from tssopt.optimal.physics import relative_state_names
-from tssopt.optimal.refinement import interval_error_components, refine_mesh
+from tssopt.optimal.refinement import interval_ends, interval_error_components, refine_mesh
 from tssopt.optimal.screens import initial_state_refusals, reel_refusals, start_damping_screen
 from tssopt.optimal.settings import GUESSES, OFFSET_GAINS, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
@@ -409,8 +409,13 @@ def _solve_rounds(
             )
             return previous, rounds, False
         checked = time.perf_counter()
+        final = round_number == settings.refine_rounds or mesh.intervals >= settings.max_intervals
+        # No round follows the last: its check runs alone, on both threads.
+        local_ends, chain_ends = (
+            (None, None) if final else _ends_or_none(result, manoeuvre, settings)
+        )
         try:
-            components = interval_error_components(result, manoeuvre, settings)
+            components = interval_error_components(result, manoeuvre, settings, ends=local_ends)
             errors = components.max(axis=1)
         except RuntimeError as error:  # CVODES gave up on an interval: keep this round
             components = None
@@ -450,7 +455,7 @@ def _solve_rounds(
         if resolved and cut is None and not held:
             break
         last_round = round_number == settings.refine_rounds
-        if last_round or mesh.intervals >= settings.max_intervals:
+        if final:
             if not resolved:
                 where = rounds[-1]["largest_error_at"]
                 where["unresolved"] = unresolved_oscillations(
@@ -487,7 +492,8 @@ def _solve_rounds(
         if cut is not None:  # start the next round where its conditions hold
             start = replace(result, gains=gains_meeting(result.gains, cuts, following, settings))
         try:
-            current = warm_guess(start, manoeuvre, settings, mesh, reference)
+            replayed = chain_ends if start is result else None  # the gains changed: again
+            current = warm_guess(start, manoeuvre, settings, mesh, reference, replayed)
             current["gain_cuts"] = list(cuts)
             current["gain_box"] = box = following
         except RuntimeError as error:  # the replay onto the new mesh failed: keep this round
@@ -498,6 +504,16 @@ def _solve_rounds(
             )
             break
     return result, rounds, False
+
+
+def _ends_or_none(result, manoeuvre, settings):
+    """:func:`~tssopt.optimal.refinement.interval_ends` (the check's and the warm start's
+    integrations at once), or (None, None) if CVODES gave up: the check and the replay
+    then run apart, and the one that fails says so on its own."""
+    try:
+        return interval_ends(result, manoeuvre, settings)
+    except RuntimeError:
+        return None, None
 
 
 def _attempt(manoeuvre, settings, mesh, current, warm: bool, verbose: bool):

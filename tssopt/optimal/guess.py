@@ -202,12 +202,16 @@ def initial_guess(kind, manoeuvre, settings, mesh, reference_terms) -> tuple[dic
     return guess, theta
 
 
-def warm_guess(result: CollocationResult, manoeuvre, settings, mesh, reference_terms) -> dict:
+def warm_guess(
+    result: CollocationResult, manoeuvre, settings, mesh, reference_terms, chain_ends=None
+) -> dict:
     """The next round's guess: the last optimum replayed onto the refined mesh's points.
 
     The replay (CVODES through the compiled interval integrator,
-    :func:`~tssopt.optimal.refinement.restarted_states` with ``chained``) is dynamically
-    consistent, so only the discretisation error of the new mesh remains. Measured on Fig. 4, IPOPT
+    :func:`~tssopt.optimal.refinement.restarted_states` with ``chained``; ``chain_ends``
+    are its interval ends when :func:`~tssopt.optimal.refinement.interval_ends` has
+    computed them) is dynamically consistent, so only the discretisation error of the new
+    mesh remains. Measured on Fig. 4, IPOPT
     iterations of rounds 2-5: 15, 27, 15, 16 (an IDAS replay: 15, 15, 14, 16; restarting
     each old interval from its collocation state, consistent only within intervals:
     15, 16, 25, 46). Fig. 5: 6 per round with any of the three.
@@ -216,7 +220,9 @@ def warm_guess(result: CollocationResult, manoeuvre, settings, mesh, reference_t
     theta = CollocationGrid.of(mesh, settings).theta(manoeuvre.theta_start, window)
     old = CollocationGrid.of(result.mesh, settings)
     k, fraction = old.locate((theta - manoeuvre.theta_start) / window)
-    states = restarted_states(result, manoeuvre, settings, k, fraction, chained=True)
+    states = restarted_states(
+        result, manoeuvre, settings, k, fraction, chained=True, chain_ends=chain_ends
+    )
     laws = result.profile_laws()
     profile = _profile_from_laws(laws, theta)
     k_mid, _ = old.locate(0.5 * (mesh.breakpoints[:-1] + mesh.breakpoints[1:]))

@@ -5,7 +5,8 @@ from its collocation start state (:func:`interval_errors`), through one compiled
 integrator per model structure parametrised by the interval; :func:`refine_mesh`
 splits the intervals above the tolerance. :func:`restarted_states` is the same
 integration chained from the initial state: a replay of the optimum onto new points,
-the next round's warm start.
+the next round's warm start. :func:`interval_ends` runs the check's integrations and the
+chain's at once, one on each of two threads.
 """
 
 from __future__ import annotations
@@ -23,7 +24,13 @@ from tssopt.optimal.physics import relative_coordinates
 from tssopt.optimal.settings import OcpSettings
 from tssopt.simulate import mechanism_rate_function
 
-__all__ = ["interval_error_components", "interval_errors", "refine_mesh", "restarted_states"]
+__all__ = [
+    "interval_ends",
+    "interval_error_components",
+    "interval_errors",
+    "refine_mesh",
+    "restarted_states",
+]
 
 
 _INTERVAL_INTEGRATORS = BoundedCache(8)
@@ -108,9 +115,17 @@ def interval_errors(
 
 
 def interval_error_components(
-    result: CollocationResult, manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
+    result: CollocationResult,
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    rtol: float = 1e-10,
+    *,
+    ends: np.ndarray | None = None,
 ) -> np.ndarray:
     """The relative error of every component of every interval (:func:`interval_errors`).
+
+    ``ends`` are the integrated interval ends if already computed (the first of
+    :func:`interval_ends`).
 
     Returns
     -------
@@ -122,12 +137,73 @@ def interval_error_components(
     d = settings.degree
     N = result.mesh.intervals
     first = np.arange(N) * (d + 1)
-    integrated = restarted_states(result, manoeuvre, settings, np.arange(N), np.ones(N), rtol=rtol)
-    ends = result.states[first + d + 1]  # the next interval's start (continuity)
+    if ends is None:
+        ends = restarted_states(result, manoeuvre, settings, np.arange(N), np.ones(N), rtol=rtol)
+    collocated = result.states[first + d + 1]  # the next interval's start (continuity)
     transform = relative_coordinates(layout, manoeuvre.mechanism_size)
-    error = (integrated - ends) @ transform.T
+    error = (ends - collocated) @ transform.T
     scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
     return np.abs(error) / scale
+
+
+def interval_ends(
+    result: CollocationResult, manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every interval's end integrated from its collocation start, and from the initial state.
+
+    The first is what the error check compares (:func:`interval_error_components`), the
+    second the chained replay's (:func:`restarted_states` with ``chained``), the next
+    round's warm start. Each is a run of N integrations through the same integrator, so
+    they run at once, one on each of two threads: the numbers are those of the two runs
+    apart, in the time of the longer (the serial chain).
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray), each of shape (N, manoeuvre.n_states)
+    """
+    N = result.mesh.intervals
+    integrator, parameters = _interval_setup(result, manoeuvre, settings, rtol)
+    starts = result.states[np.arange(N) * (settings.degree + 1)].T
+    p = parameters(np.arange(N), 1.0)
+    nx, n_p = starts.shape[0], p.shape[0]
+    x0, p_all = ca.MX.sym("x0", nx, N), ca.MX.sym("p", n_p, N)
+    local = ca.Function("local", [x0, p_all], [integrator.map(N)(x0=x0, p=p_all)["xf"]])
+    chain = integrator.mapaccum("chain", N, ["x0"], ["xf"])(x0=x0[:, 0], p=p_all)["xf"]
+    chained = ca.Function("chained", [x0, p_all], [chain])
+    both = ca.Function.conditional("ends", [local], chained).map(2, "thread", 2)
+    ends = np.asarray(both(np.array([[0.0, 1.0]]), np.hstack((starts, starts)), np.hstack((p, p))))
+    return ends[:, :N].T, ends[:, N:].T
+
+
+def _interval_setup(result: CollocationResult, manoeuvre: Manoeuvre, settings, rtol: float):
+    """The interval integrator of ``result`` and ``parameters(k, fraction)``: its ``p``
+    for integrating over the fraction of each interval k (vectorised)."""
+    N = result.mesh.intervals
+    first = np.arange(N) * (settings.degree + 1)
+    widths = result.mesh.widths * result.window
+    laws = result.profile_laws()
+    if settings.free_profile:
+        pieces = [law.pieces() for law in laws]
+        law_values = [
+            manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains) for k in range(N)
+        ]
+    else:
+        law_values = [manoeuvre.inputs(laws, result.gains)] * N
+    integrator = _interval_integrator(manoeuvre.layout.n_bodies, law_values[0], rtol, settings.jit)
+    system = manoeuvre.system.vector()
+    law_parameters = np.column_stack([inputs.parameter_values() for inputs in law_values])
+
+    def parameters(k, fraction):
+        return np.vstack(
+            (
+                result.theta[first[k]],
+                fraction * widths[k],
+                law_parameters[:, k],
+                np.repeat(system[:, None], np.size(k), axis=1),
+            )
+        )
+
+    return integrator, parameters
 
 
 def restarted_states(
@@ -138,6 +214,7 @@ def restarted_states(
     fractions: np.ndarray,
     *,
     chained: bool = False,
+    chain_ends: np.ndarray | None = None,
     rtol: float = 1e-10,
 ) -> np.ndarray:
     """States at θ_k + f h_k, integrated across interval k from a state at θ_k.
@@ -153,6 +230,9 @@ def restarted_states(
         The mesh interval k of each requested point.
     fractions : numpy.ndarray, shape (M,)
         Its place f in [0, 1] in that interval (f = 0 returns the state at θ_k).
+    chain_ends : numpy.ndarray, shape (N, manoeuvre.n_states), optional
+        With ``chained``, the chain's interval ends if already computed (the second of
+        :func:`interval_ends`).
 
     Returns
     -------
@@ -160,41 +240,19 @@ def restarted_states(
         Physical states x (extended by a lagged mechanism's), integrated by CVODES with
         the solution's profile and gains.
     """
-    layout = manoeuvre.layout
     N = result.mesh.intervals
     intervals = np.asarray(intervals, dtype=int)
     fractions = np.asarray(fractions, dtype=float)
-    first = np.arange(N) * (settings.degree + 1)
-    window = result.window
-    widths = result.mesh.widths * window
-    laws = result.profile_laws()
-    if settings.free_profile:
-        pieces = [law.pieces() for law in laws]
-        law_values = [
-            manoeuvre.inputs(tuple(piece[k] for piece in pieces), result.gains) for k in range(N)
-        ]
-    else:
-        law_values = [manoeuvre.inputs(laws, result.gains)] * N
-    integrator = _interval_integrator(layout.n_bodies, law_values[0], rtol, settings.jit)
-    system = manoeuvre.system.vector()
-    law_parameters = np.column_stack([inputs.parameter_values() for inputs in law_values])
-
-    def parameters(k, fraction):
-        return np.vstack(
-            (
-                result.theta[first[k]],
-                fraction * widths[k],
-                law_parameters[:, k],
-                np.repeat(system[:, None], np.size(k), axis=1),
-            )
-        )
-
+    integrator, parameters = _interval_setup(result, manoeuvre, settings, rtol)
     if chained:
-        chain = integrator.mapaccum("chain", N, ["x0"], ["xf"])
-        ends = np.asarray(chain(x0=result.states[0], p=parameters(np.arange(N), 1.0))["xf"]).T
-        starts = np.vstack((result.states[:1], ends[:-1]))
+        if chain_ends is None:
+            chain = integrator.mapaccum("chain", N, ["x0"], ["xf"])
+            chain_ends = np.asarray(
+                chain(x0=result.states[0], p=parameters(np.arange(N), 1.0))["xf"]
+            ).T
+        starts = np.vstack((result.states[:1], chain_ends[:-1]))
     else:
-        starts = result.states[first]
+        starts = result.states[np.arange(N) * (settings.degree + 1)]
     states = starts[intervals].copy()
     moving = np.flatnonzero(fractions > 0)
     if moving.size:
