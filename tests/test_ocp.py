@@ -4,6 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from tssopt.optimal import refinement
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess
 from tssopt.optimal.manoeuvre import manoeuvre_of
@@ -13,6 +14,7 @@ from tssopt.optimal.refinement import (
     interval_ends,
     interval_error_components,
     interval_errors,
+    prefetch_interval_integrator,
     refine_mesh,
     restarted_states,
 )
@@ -149,6 +151,37 @@ def test_the_check_and_the_replay_run_at_once_give_the_numbers_of_each_alone(fig
         interval_errors(result, manoeuvre, settings),
         np.max(interval_error_components(result, manoeuvre, settings, ends=local), axis=1),
     )
+
+
+def test_the_integrator_compiled_in_another_process_is_the_one_the_check_uses(
+    fig5, tmp_path, monkeypatch
+):
+    """prefetch_interval_integrator compiles the first check's interval integrator in a
+    process of its own into the object cache; the check then builds it from the cache:
+    its generated sources hash to the objects already there (the wrapper compiles only a
+    key it lacks), so the cache holds no new object afterwards."""
+    import dataclasses
+
+    monkeypatch.setenv("TSSOPT_CACHE_DIR", str(tmp_path))
+    settings = OcpSettings(intervals=12, grading="uniform", weights={"attitude": 1.0})
+    assert settings.jit and settings.free_profile
+    manoeuvre = manoeuvre_of(fig5, settings)
+    refinement._INTERVAL_INTEGRATORS.clear()
+    assert prefetch_interval_integrator(manoeuvre, settings)
+    (process,) = refinement._PREFETCHES.values()
+    assert process.wait(timeout=600) == 0
+    prefetched = sorted(path.name for path in tmp_path.glob("*.o"))
+    assert prefetched  # the integrator's functions, compiled
+    interpreted = dataclasses.replace(settings, jit=False)  # no collocation objects
+    mesh = initial_mesh(manoeuvre, interpreted)
+    guess, _ = initial_guess("smooth", manoeuvre, interpreted, mesh, None)
+    result, _, _ = solve_collocation(manoeuvre, interpreted, mesh, guess)
+    assert result.success, result.status
+    errors = interval_errors(result, manoeuvre, settings)  # the compiled integrator
+    assert np.all(np.isfinite(errors))
+    assert sorted(path.name for path in tmp_path.glob("*.o")) == prefetched
+    assert not prefetch_interval_integrator(manoeuvre, settings)  # held by this process now
+    np.testing.assert_allclose(errors, interval_errors(result, manoeuvre, interpreted), rtol=1e-6)
 
 
 @pytest.mark.parametrize("lagged", [False, True], ids=["ideal mechanism", "lagged mechanism"])

@@ -39,6 +39,7 @@ __all__ = [
     "error_line",
     "jit_options",
     "jit_workspace",
+    "objects_are_kept",
 ]
 
 CACHE_ENVIRONMENT = "TSSOPT_CACHE_DIR"
@@ -90,6 +91,11 @@ def compile_flags() -> tuple[str, ...]:
     arithmetic either way). Two satellites' (5.7-6.5 s) and six's (88 s) are not helped.
     """
     return ("-O1", "-fno-tree-dominator-opts") if _compiler_is_gcc() else ("-O1",)
+
+
+def objects_are_kept() -> bool:
+    """True when compiled objects are kept between runs (a compiler and the cache on)."""
+    return _compiler_command() is not None
 
 
 def _compiler_command() -> str | None:
@@ -216,6 +222,9 @@ class BoundedCache:
 
     def __len__(self) -> int:
         return len(self._entries)
+
+    def __contains__(self, key: Hashable) -> bool:
+        return key in self._entries
 
     def clear(self) -> None:
         self._entries.clear()

@@ -38,7 +38,12 @@ from tssopt.optimal.nlp import (
     solve_collocation,
 )
 from tssopt.optimal.physics import relative_state_names
-from tssopt.optimal.refinement import interval_ends, interval_error_components, refine_mesh
+from tssopt.optimal.refinement import (
+    interval_ends,
+    interval_error_components,
+    prefetch_interval_integrator,
+    refine_mesh,
+)
 from tssopt.optimal.screens import initial_state_refusals, reel_refusals, start_damping_screen
 from tssopt.optimal.settings import GUESSES, OFFSET_GAINS, OcpSettings, OptimizationError
 from tssopt.optimal.terms import (
@@ -106,6 +111,7 @@ def optimize(
     guess = guess if guess is not None else settings.guess
     manoeuvre = manoeuvre_of(problem, settings)
     _refuse(reel_refusals(manoeuvre, settings))
+    prefetch_interval_integrator(manoeuvre, settings)  # compiles beside what follows
     grid = _comparison_grid(problem, manoeuvre)
     samples = np.union1d(grid, [manoeuvre.theta_start + manoeuvre.horizon])
     log(f"baseline: sine law with the problem's gains, {samples.size} samples")

@@ -11,11 +11,17 @@ chain's at once, one on each of two threads.
 
 from __future__ import annotations
 
+import atexit
+import pickle
+import subprocess
+import sys
+
 import casadi as ca
 import numpy as np
 
-from tssopt.compiled import BoundedCache, build_integrator, jit_options
+from tssopt.compiled import BoundedCache, build_integrator, jit_options, objects_are_kept
 from tssopt.inputs import Inputs
+from tssopt.laws import CubicLaw
 from tssopt.model import build_model
 from tssopt.optimal.grid import Mesh
 from tssopt.optimal.manoeuvre import Manoeuvre
@@ -28,6 +34,7 @@ __all__ = [
     "interval_ends",
     "interval_error_components",
     "interval_errors",
+    "prefetch_interval_integrator",
     "refine_mesh",
     "restarted_states",
 ]
@@ -52,9 +59,78 @@ def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) 
     (:mod:`tssopt.compiled`).
     """
     key = (n_bodies, inputs.structure(), rtol, jit)
+    if key not in _INTERVAL_INTEGRATORS:
+        _await_prefetch(key)
     return _INTERVAL_INTEGRATORS.get(
         key, lambda: _build_interval_integrator(n_bodies, inputs, rtol, jit)
     )
+
+
+# Background processes compiling an interval integrator into the object cache, by key.
+_PREFETCHES: dict = {}
+# How long a build waits for the prefetch of its integrator before compiling it itself.
+PREFETCH_WAIT_S = 900.0
+
+
+def prefetch_interval_integrator(
+    manoeuvre: Manoeuvre, settings: OcpSettings, rtol: float = 1e-10
+) -> bool:
+    """Start compiling the first error check's interval integrator in another process.
+
+    On an empty object cache the integrator's compilation (Fig. 5: about 10 s, three
+    satellites: about 25 s) would wait for the first round's IPOPT; started with the
+    solve, it runs on the other core while the baseline, the guess and the collocation
+    functions are built and compiled, and the check finds the object in the cache
+    (:mod:`tssopt.compiled`). With the cache filled the process only finds it there.
+    Nothing is started without the object cache, beyond ``COMPILED_INTERVAL_BODIES``, or
+    when this process holds the integrator already. Returns whether a process started.
+    """
+    n_bodies = manoeuvre.layout.n_bodies
+    if not settings.jit or n_bodies > COMPILED_INTERVAL_BODIES or not objects_are_kept():
+        return False
+    if settings.free_profile:  # the check's inputs: one cubic piece of each tether's profile
+        zero = CubicLaw(start=0.0, length=0.0, rate=0.0, acceleration=0.0, jerk=0.0)
+        laws = (zero,) * len(manoeuvre.sine_laws())
+    else:
+        laws = manoeuvre.sine_laws()
+    inputs = manoeuvre.inputs(laws, manoeuvre.gains)
+    key = (n_bodies, inputs.structure(), rtol, True)
+    if key in _INTERVAL_INTEGRATORS or key in _PREFETCHES:
+        return False
+    try:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "tssopt.optimal._prefetch"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        process.stdin.write(pickle.dumps((n_bodies, inputs, rtol)))
+        process.stdin.close()
+    except OSError:  # no process: the check compiles the integrator itself
+        return False
+    _PREFETCHES[key] = process
+    return True
+
+
+def _await_prefetch(key) -> None:
+    """Let a running prefetch of ``key`` finish (it started first, so it ends first)."""
+    process = _PREFETCHES.pop(key, None)
+    if process is None:
+        return
+    try:
+        process.wait(timeout=PREFETCH_WAIT_S)
+    except subprocess.TimeoutExpired:
+        process.kill()
+
+
+@atexit.register
+def _stop_prefetches() -> None:
+    """A solve that ends early (refused, interrupted) leaves no compiler running."""
+    for process in _PREFETCHES.values():
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    _PREFETCHES.clear()
 
 
 def _build_interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool):
