@@ -6,7 +6,8 @@ integrator per model structure parametrised by the interval; :func:`refine_mesh`
 splits the intervals above the tolerance. :func:`restarted_states` is the same
 integration chained from the initial state: a replay of the optimum onto new points,
 the next round's warm start. :func:`interval_ends` runs the check's integrations and the
-chain's at once, one on each of two threads.
+chain's at once, one on each of two threads; :func:`prefetch_interval_integrator`
+compiles the integrator in a process of its own while the solve starts.
 """
 
 from __future__ import annotations
@@ -90,7 +91,7 @@ def prefetch_interval_integrator(
         return False
     if settings.free_profile:  # the check's inputs: one cubic piece of each tether's profile
         zero = CubicLaw(start=0.0, length=0.0, rate=0.0, acceleration=0.0, jerk=0.0)
-        laws = (zero,) * len(manoeuvre.sine_laws())
+        laws = (zero,) * manoeuvre.layout.n_tethers
     else:
         laws = manoeuvre.sine_laws()
     inputs = manoeuvre.inputs(laws, manoeuvre.gains)
