@@ -166,6 +166,7 @@ def test_the_integrator_compiled_in_another_process_is_the_one_the_check_uses(
     settings = OcpSettings(intervals=12, grading="uniform", weights={"attitude": 1.0})
     assert settings.jit and settings.free_profile
     manoeuvre = manoeuvre_of(fig5, settings)
+    refinement._stop_prefetches()  # none left by an earlier test's solve
     refinement._INTERVAL_INTEGRATORS.clear()
     assert prefetch_interval_integrator(manoeuvre, settings)
     (process,) = refinement._PREFETCHES.values()
