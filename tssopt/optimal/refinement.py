@@ -210,14 +210,12 @@ def interval_error_components(
         |integrated - collocated| at each interval's end over each component's largest
         magnitude, in relative coordinates (:func:`~tssopt.optimal.physics.relative_state_names`).
     """
-    layout = manoeuvre.layout
-    d = settings.degree
     N = result.mesh.intervals
-    first = np.arange(N) * (d + 1)
     if ends is None:
         ends = restarted_states(result, manoeuvre, settings, np.arange(N), np.ones(N), rtol=rtol)
-    collocated = result.states[first + d + 1]  # the next interval's start (continuity)
-    transform = relative_coordinates(layout, manoeuvre.mechanism_size)
+    # The next interval's start (continuity); the last is the window's end.
+    collocated = result.states[result.interval_start_index[1:]]
+    transform = relative_coordinates(manoeuvre.layout, manoeuvre.mechanism_size)
     error = (ends - collocated) @ transform.T
     scale = np.maximum(np.max(np.abs(result.states @ transform.T), axis=0), 1e-6)
     return np.abs(error) / scale
@@ -240,7 +238,7 @@ def interval_ends(
     """
     N = result.mesh.intervals
     integrator, parameters = _interval_setup(result, manoeuvre, settings, rtol)
-    starts = result.states[np.arange(N) * (settings.degree + 1)].T
+    starts = result.states[result.interval_start_index[:-1]].T
     p = parameters(np.arange(N), 1.0)
     nx, n_p = starts.shape[0], p.shape[0]
     x0, p_all = ca.MX.sym("x0", nx, N), ca.MX.sym("p", n_p, N)
@@ -256,7 +254,7 @@ def _interval_setup(result: CollocationResult, manoeuvre: Manoeuvre, settings, r
     """The interval integrator of ``result`` and ``parameters(k, fraction)``: its ``p``
     for integrating over the fraction of each interval k (vectorised)."""
     N = result.mesh.intervals
-    first = np.arange(N) * (settings.degree + 1)
+    first = result.interval_start_index[:-1]
     widths = result.mesh.widths * result.window
     laws = result.profile_laws()
     if settings.free_profile:
@@ -329,7 +327,7 @@ def restarted_states(
             ).T
         starts = np.vstack((result.states[:1], chain_ends[:-1]))
     else:
-        starts = result.states[np.arange(N) * (settings.degree + 1)]
+        starts = result.states[result.interval_start_index[:-1]]
     states = starts[intervals].copy()
     moving = np.flatnonzero(fractions > 0)
     if moving.size:
