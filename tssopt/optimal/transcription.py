@@ -29,6 +29,7 @@ from tssopt.optimal.assembly import PointMap, sparse_matrix
 from tssopt.optimal.constraints import active_limits, noise_reserves, taut_bound
 from tssopt.optimal.grid import CollocationGrid, Mesh
 from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.multipliers import PlaceKeys
 from tssopt.optimal.physics import (
     attitude_components,
     point_function,
@@ -254,6 +255,7 @@ class Transcription:
         self.free_gains = settings.free_gains
         self._add_variables()
         self.nominal = self._nominal(guess)
+        self.variable_keys = self._variable_keys()
         self._nlp_point = nlp_point_function(manoeuvre, settings)
         self.warnings = list(self._nlp_point["warnings"])
         self._map_points()
@@ -287,6 +289,39 @@ class Transcription:
             ]
         )
         self.w = ca.MX.sym("w", self.variables.size)
+
+    def _variable_keys(self) -> PlaceKeys:
+        """Each variable's block, entry, place in the window and weight (its multipliers)."""
+        grid, scale = self.grid, self.nominal["w"]
+        d, widths = grid.degree, self.mesh.widths
+        point_interval = np.minimum(np.arange(grid.n_points) // (d + 1), grid.intervals - 1)
+        columns = {
+            "Y": (grid.places, widths[point_interval]),
+            "P": (grid.places, widths[point_interval]),
+            "Z": (grid.places[grid.collocation_index], grid.quadrature_weights),
+            "U": (0.5 * (self.mesh.breakpoints[:-1] + self.mesh.breakpoints[1:]), widths),
+        }
+        # An interval's start shares its place with the last collocation point before it.
+        start = np.arange(grid.n_points) % (d + 1) == 0
+        start[-1] = True
+        group, component, place, weight = [], [], [], []
+        for name, (index, shape) in self.variables.slices.items():
+            rows, count = (shape[0], shape[1]) if len(shape) == 2 else (shape[0], 1)
+            column = np.repeat(np.arange(count), rows)  # column-major, as in w
+            places, widths_of = columns.get(name, (np.zeros(1), np.ones(1)))
+            starts = start[column] if name in ("Y", "P") else np.zeros(column.size, dtype=bool)
+            group += [f"{name} at a start" if s else name for s in starts]
+            component.append(np.tile(np.arange(rows), count))
+            place.append(places[column])
+            # A start's multiplier is a value of the costate (the initial state's, say),
+            # not a density: like a continuity condition's, it has no width.
+            weight.append(np.where(starts, 1.0, widths_of[column]) * scale[index])
+        return PlaceKeys(
+            group=np.array(group, dtype=object),
+            component=np.concatenate(component),
+            place=np.concatenate(place),
+            weight=np.concatenate(weight),
+        )
 
     def _map_points(self) -> None:
         """Which variables every collocation point reads, and its outputs o as MX."""
@@ -330,6 +365,7 @@ class Transcription:
         self._L = ([], [], [])
         self._B = ([], [], [])
         self._row = 0
+        self._row_keys = []  # (group, component, place, weight) of every row
         self._lower, self._upper = [], []
         self._add_collocation()
         self._add_continuity()
@@ -339,6 +375,7 @@ class Transcription:
         self._add_path_constraints()
         self._add_gain_cuts()
         self.n_g = self._row
+        self.row_keys = PlaceKeys.of(self._row_keys)
         self.lbg, self.ubg = np.concatenate(self._lower), np.concatenate(self._upper)
         n_w, no, n_c = self.variables.size, self.points.n_outputs, self.points.n_points
         self._L_matrix = sparse_matrix(*self._L, (self.n_g, n_w))
@@ -362,8 +399,10 @@ class Transcription:
         widths = mesh.widths
         no, out = self.points.n_outputs, self._nlp_point["offsets"]
         nx, nt = self.manoeuvre.n_states, self.layout.n_tethers
+        places, weights = grid.places, grid.quadrature
         for block, height in (("Y", nx), ("P", 3 * nt)):
             target = "ydot" if block == "Y" else "pdot"
+            scale = self.nominal[block.lower()]
             for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
                 if block == "P" and (k >= mesh.end or not settings.free_profile):
                     continue  # a held or given profile is fixed by bounds
@@ -371,6 +410,8 @@ class Transcription:
                     for m in np.flatnonzero(C[:, r - 1]):
                         self._linear(self._row, index(block, i, k * (d + 1) + m), C[m, r - 1])
                     self._point_term(self._row, p * no + out[target] + i, -widths[k])
+                    key = (f"collocation {block}", i, places[k * (d + 1) + r])
+                    self._row_keys.append((*key, weights[r - 1] * scale[i]))
                     self._row += 1
 
     def _add_continuity(self) -> None:
@@ -380,11 +421,14 @@ class Transcription:
         nx, nt = self.manoeuvre.n_states, self.layout.n_tethers
         for block, height in (("Y", nx), ("P", 3 * nt)):
             intervals = grid.intervals if block == "Y" else mesh.end if settings.free_profile else 0
+            scale = self.nominal[block.lower()]
             for k in range(intervals):
                 for i in range(height):
                     for m in np.flatnonzero(D):
                         self._linear(self._row, index(block, i, k * (d + 1) + m), D[m])
                     self._linear(self._row, index(block, i, (k + 1) * (d + 1)), -1.0)
+                    place = grid.places[(k + 1) * (d + 1)]
+                    self._row_keys.append((f"continuity {block}", i, place, scale[i]))
                     self._row += 1
 
     def _add_peak_epigraph(self) -> None:
@@ -400,13 +444,17 @@ class Transcription:
         ]
         peak_index = self.variables.start("S")
         first = self._row
-        for k, r in zip(grid.interval_of, grid.local_of, strict=True):
+        weights = grid.quadrature_weights
+        for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
             column = k * (d + 1) + r
             for component in components:
                 factor = nominal["y"][component] / nominal["S"]
                 for sign in (1.0, -1.0):
                     self._linear(self._row, index("Y", component, column), sign * factor)
                     self._linear(self._row, peak_index, -1.0)
+                    group = f"peak {'+' if sign > 0 else '-'}"
+                    weight = weights[p] * nominal["S"]
+                    self._row_keys.append((group, component, grid.places[column], weight))
                     self._row += 1
         self._lower.append(np.full(self._row - first, -np.inf))
         self._upper.append(np.zeros(self._row - first))
@@ -426,14 +474,24 @@ class Transcription:
             count = 2 * nt if name.startswith("offset") else nt
             groups.append((name, count, -1.0 if two_sided else -np.inf, 1.0))
         limits = {name for name, *_ in active_limits(settings)}
+        scales = {"residual": nominal["residual"], "taut": np.full(nt, nominal[quantity])}
+        scales.update(spin=np.full(nt, nominal["spin"]), rate=np.full(nt, nominal["rate"]))
+        places = self.grid.places[self.grid.collocation_index]
+        weights = self.grid.quadrature_weights
         self.groups = {}
         for name, count, low, high in groups:
             # The dynamics and the limits hold at the start point too (if there is one).
             points = n_c if name in limits or name == "residual" else self.n_collocation
+            scale = scales.get(name, np.ones(count))  # a limit's row is relative to it
             self.groups[name] = (self._row, count)
             for p in range(points):
                 for i in range(count):
                     self._point_term(self._row, p * no + out[name] + i, 1.0)
+                    if p < self.n_collocation:
+                        key = (name, i, places[p], weights[p] * scale[i])
+                    else:  # the window's start, a point of no interval
+                        key = (f"{name} at the start", i, 0.0, scale[i])
+                    self._row_keys.append(key)
                     self._row += 1
             self._lower.append(np.full(count * points, low))
             self._upper.append(np.full(count * points, high))
@@ -444,11 +502,12 @@ class Transcription:
         if not self._cuts:
             return
         start, nominal = self.variables.start("G"), self.nominal["g"]
-        for cut in self._cuts:
+        for number, cut in enumerate(self._cuts):
             for k, name in enumerate(self.free_gains):
                 coefficient = cut["coefficients"].get(name, 0.0)
                 if coefficient:
                     self._linear(self._row, start + k, coefficient * nominal[k])
+            self._row_keys.append(("damping condition", number, 0.0, 1.0))
             self._row += 1
         self._lower.append(np.array([cut["lower"] for cut in self._cuts]))
         self._upper.append(np.full(len(self._cuts), np.inf))
