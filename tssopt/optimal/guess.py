@@ -214,7 +214,9 @@ def warm_guess(
     mesh remains. Measured on Fig. 4, IPOPT
     iterations of rounds 2-5: 15, 27, 15, 16 (an IDAS replay: 15, 15, 14, 16; restarting
     each old interval from its collocation state, consistent only within intervals:
-    15, 16, 25, 46). Fig. 5: 6 per round with any of the three.
+    15, 16, 25, 46). Fig. 5: 6 per round with any of the three. The guess carries the
+    optimum's ``multipliers`` too, from which IPOPT starts its duals (Fig. 4's rounds
+    2-5 then take 8, 6, 5, 6; Fig. 5's 3 each).
     """
     window = result.window
     theta = CollocationGrid.of(mesh, settings).theta(manoeuvre.theta_start, window)
@@ -226,7 +228,7 @@ def warm_guess(
     laws = result.profile_laws()
     profile = _profile_from_laws(laws, theta)
     k_mid, _ = old.locate(0.5 * (mesh.breakpoints[:-1] + mesh.breakpoints[1:]))
-    return make_guess(
+    guess = make_guess(
         manoeuvre,
         settings,
         mesh,
@@ -238,3 +240,5 @@ def warm_guess(
         duration=result.duration,
         reference_terms=reference_terms,
     )
+    guess["multipliers"] = result.multipliers  # IPOPT starts from its duals as well
+    return guess

@@ -29,6 +29,7 @@ from tssopt.optimal.constraints import (
 )
 from tssopt.optimal.grid import Mesh
 from tssopt.optimal.manoeuvre import Manoeuvre
+from tssopt.optimal.multipliers import Multipliers, multipliers_on
 from tssopt.optimal.physics import point_outputs
 from tssopt.optimal.settings import OBJECTIVE_TERMS, OcpSettings, ipopt_option
 from tssopt.optimal.transcription import Transcription
@@ -72,6 +73,7 @@ class CollocationResult:
     mesh_theta: np.ndarray  # θ of the interval starts and of the window's end
     given_laws: tuple | None  # the problem's own laws when the profile was not free
     interval_start_index: np.ndarray  # index in ``theta`` of each of mesh_theta
+    multipliers: Multipliers | None = None  # IPOPT's, as densities over the window
 
     def profile_laws(self) -> tuple:
         """The optimal length profile of every tether, exactly, for replay (the given laws
@@ -162,6 +164,20 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
 
 # A warm-started refinement round starts at the last optimum, with a small barrier.
 _WARM_START_OPTIONS = {"ipopt.mu_init": 1e-5}
+# ... and from its multipliers (:mod:`tssopt.optimal.multipliers`), pushed only a little
+# into the interior, with a smaller barrier still. Measured on the bundled designs, IPOPT
+# iterations of all warm rounds, with these options against the primal point alone:
+# Fig. 5 12 against 24, Fig. 4 25 against 73, Fig. 5's mechanism 28 against 66, deploy
+# 86 against 91, deploy_min_time 21 against 61, the same designs. With mu_init 1e-5
+# deploy_min_time took 38 and the mechanism 46; with pushes and mu_init 1e-9 deploy's
+# round 2 took 96 to a worse design (objective 0.206 against 0.185).
+_MULTIPLIER_START_OPTIONS = {
+    "ipopt.mu_init": 1e-7,
+    "ipopt.warm_start_init_point": "yes",
+    "ipopt.warm_start_bound_push": 1e-6,
+    "ipopt.warm_start_mult_bound_push": 1e-6,
+    "ipopt.warm_start_slack_bound_push": 1e-6,
+}
 # With a lagged mechanism (and its gains' trust region) also the monotone barrier.
 # Measured on retrieve_e005_mechanism.yaml: with the adaptive strategy the third round's
 # barrier rose from 1e-6 to 3e-2 in two iterations and the round was lost after 150 (and
@@ -173,7 +189,7 @@ _LAGGED_WARM_START_OPTIONS = {"ipopt.mu_strategy": "monotone"}
 
 # IPOPT iterations of one attempt (unless optimize.solver sets max_iter). The bundled
 # designs' largest first round takes 262 (deploy_min_time's), a warm-started refinement
-# round at most 27 (retrieve3's third); the rounds the fallback rescued had wandered for
+# round at most 28 (deploy's third); the rounds the fallback rescued had wandered for
 # hundreds of slow iterations, and were then solved in 83 and 118. A refinement round
 # that needs more than 150 is lost: the round before it is kept.
 ATTEMPT_ITERATIONS = 400
@@ -232,14 +248,23 @@ def solve_collocation(
     """Build and solve the NLP on one mesh.
 
     ``warm_start`` says the guess is a previous optimum (mesh refinement): IPOPT then starts
-    with a small barrier parameter instead of pushing the guess into the interior.
+    with a small barrier parameter instead of pushing the guess into the interior, and
+    from the guess's ``multipliers`` (that optimum's, :mod:`tssopt.optimal.multipliers`)
+    if it has them.
     """
     transcription = Transcription(manoeuvre, settings, mesh, guess)
     options, warnings = ipopt_options(settings, verbose)
+    starts = {"x0": transcription.w0}
     if warm_start:
         lagged = _LAGGED_WARM_START_OPTIONS if manoeuvre.mechanism_size else {}
+        multipliers = guess.get("multipliers")
+        if multipliers is not None:
+            starts["lam_g0"], starts["lam_x0"] = multipliers_on(
+                multipliers, transcription.row_keys, transcription.variable_keys
+            )
+        dual = _MULTIPLIER_START_OPTIONS if multipliers is not None else {}
         chosen = {ipopt_option(key, value)[0] for key, value in settings.ipopt.items()}
-        for key, value in {**_WARM_START_OPTIONS, **lagged}.items():
+        for key, value in {**_WARM_START_OPTIONS, **lagged, **dual}.items():
             if key not in chosen:  # what the user set stays
                 options[key] = value
     nlp = {"x": transcription.w, "f": transcription.f, "g": transcription.g}
@@ -251,11 +276,10 @@ def solve_collocation(
         options[name] = getattr(transcription, name)
     solver = ca.nlpsol("tssopt_ocp", "ipopt", nlp, options)
     build_time = transcription.build_time + time.perf_counter() - started
-    x0 = transcription.w0
     started = time.perf_counter()
     with _interrupts() as interrupted:
         solution = solver(
-            x0=x0,
+            **starts,
             lbx=transcription.lbw,
             ubx=transcription.ubw,
             lbg=transcription.lbg,
@@ -263,14 +287,7 @@ def solve_collocation(
         )
     solve_time = time.perf_counter() - started
     stats = solver.stats()
-    result = _result(
-        transcription,
-        np.asarray(solution["x"]).ravel(),
-        float(solution["f"]),
-        stats,
-        solve_time,
-        build_time,
-    )
+    result = _result(transcription, solution, stats, solve_time, build_time)
     if interrupted:
         raise SolveInterrupted(result)
     return result, transcription, warnings
@@ -308,8 +325,9 @@ def _interrupts():
         signal.signal(signal.SIGINT, previous)
 
 
-def _result(transcription, w_scaled, objective, stats, solve_time, build_time) -> CollocationResult:
+def _result(transcription, solution, stats, solve_time, build_time) -> CollocationResult:
     manoeuvre, settings, mesh = transcription.manoeuvre, transcription.settings, transcription.mesh
+    w_scaled = np.asarray(solution["x"]).ravel()
     layout = transcription.layout
     values = transcription.unpack(w_scaled)
     duration = float(values["T"][0]) if settings.free_duration else manoeuvre.duration
@@ -341,7 +359,7 @@ def _result(transcription, w_scaled, objective, stats, solve_time, build_time) -
         accelerations=accelerations,
         profile=values["P"].T,
         jerk=values["U"].T,
-        objective=objective,
+        objective=float(solution["f"]),
         objective_terms=dict(zip(OBJECTIVE_TERMS, terms.tolist(), strict=True)),
         constraint_margins=margins,
         worst=worst,
@@ -350,6 +368,12 @@ def _result(transcription, w_scaled, objective, stats, solve_time, build_time) -
         mesh_theta=theta[starts],
         given_laws=None if settings.free_profile else manoeuvre.sine_laws(),
         interval_start_index=starts,
+        multipliers=Multipliers.of(
+            transcription.row_keys,
+            solution["lam_g"],
+            transcription.variable_keys,
+            solution["lam_x"],
+        ),
     )
 
 
