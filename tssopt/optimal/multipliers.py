@@ -52,10 +52,17 @@ class PlaceKeys:
 
     def series(self) -> dict[tuple[str, int], np.ndarray]:
         """Indices of every (group, component), in their order in the vector."""
-        found: dict[tuple[str, int], list[int]] = {}
-        for index, key in enumerate(zip(self.group, self.component, strict=True)):
-            found.setdefault((str(key[0]), int(key[1])), []).append(index)
-        return {key: np.array(rows) for key, rows in found.items()}
+        if not len(self):
+            return {}
+        names, group = np.unique(self.group.astype(str), return_inverse=True)
+        width = int(self.component.max(initial=0)) + 1
+        code = group.ravel() * width + self.component
+        order = np.argsort(code, kind="stable")
+        codes, firsts = np.unique(code[order], return_index=True)
+        return {
+            (str(names[c // width]), int(c % width)): rows
+            for c, rows in zip(codes, np.split(order, firsts[1:]), strict=True)
+        }
 
 
 @dataclass(frozen=True)
