@@ -14,7 +14,7 @@ VARIANTS = sorted((Path(__file__).parent.parent / "problems" / "variants").glob(
 # Measured with benchmarks/variants.py (2 cores); a strict xfail turns red once it passes.
 NOT_YET = {
     "v05_min_time_retrieval": "acceptable, not optimal: the re-simulation goes slack between "
-    "collocation points (round 2 failed, round 1 kept; 58 s, 396 iterations)",
+    "collocation points (refinement within its tolerance in 3 rounds; 28 s, 114 iterations)",
 }
 # Solved only with a wall-time limit per IPOPT call that hands over to the fallback: v09's
 # first attempt wanders at 0.8 s per iteration (MUMPS reallocating; not done in 400 s
