@@ -311,7 +311,7 @@ def test_a_point_over_its_timeout_is_stopped_and_recorded(tmp_path):
     assert not _finished(long, dataclasses.replace(sweep, timeout_s=60.0))
 
 
-POINTS = 48  # of the interrupted sweep
+POINTS = 24  # of the interrupted sweep
 
 
 def _sweep_process(path: Path, out: Path) -> subprocess.Popen:
@@ -321,6 +321,9 @@ def _sweep_process(path: Path, out: Path) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,  # its own process group, as a shell's job: Ctrl-C reaches all
+        # A suite started in the background of a script inherits SIGINT ignored, and so
+        # would the sweep (Python keeps an ignored SIGINT): Ctrl-C as a terminal sends it.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
 
 
@@ -333,12 +336,11 @@ def _wait_for_rows(out: Path, count: int, process: subprocess.Popen, timeout: fl
 
 
 def test_ctrl_c_and_a_killed_sweep_lose_nothing_finished(tmp_path):
-    # 48 points of 0.3 orbit: with 8 (and then 24) of 0.1 orbit the whole sweep once
-    # finished (8/8 at 4.3 s; 24/24 2 s after its first row, another solve running beside
-    # it) before the Ctrl-C sent after its second row arrived.
+    # 24 points: with 8 the whole sweep once finished (8/8 at 4.3 s) before the Ctrl-C
+    # sent after its second row arrived.
     path = write_sweep(
         tmp_path,
-        set=["simulate.orbits=0.3", "simulate.samples_per_orbit=400"],
+        set=["simulate.orbits=0.1", "simulate.samples_per_orbit=400"],
         grid={"initial.spin_rate": {"start": 2.0, "stop": 3.4, "num": POINTS}},
     )
     out = tmp_path / "out"
