@@ -301,8 +301,10 @@ class Transcription:
             "Z": (grid.places[grid.collocation_index], grid.quadrature_weights),
             "U": (0.5 * (self.mesh.breakpoints[:-1] + self.mesh.breakpoints[1:]), widths),
         }
-        # An interval's start shares its place with the last collocation point before it.
-        start = np.arange(grid.n_points) % (d + 1) == 0
+        # An interval's start (and the window's end) shares its place with the last
+        # collocation point before it.
+        start = np.zeros(grid.n_points, dtype=bool)
+        start[grid.start_index] = True
         start[-1] = True
         group, component, place, weight = [], [], [], []
         for name, (index, shape) in self.variables.slices.items():
