@@ -382,11 +382,10 @@ def test_a_mode_the_reel_pumps_is_not_counted_as_the_loops(monkeypatch):
     problem = load_problem(
         PROBLEMS / "retrieve3.yaml",
         [
-            "system.scales={mass: 25.0, length: 4.47213595, rate: 0.0011}",
             "control.offset={"
             + ", ".join(f"{k}: {v}" for k, v in gains.items())
             + ", time_constant_s: 0.1}",
-            "optimize.gains={}",
+            "control.tension={mu_l: 0.0, nu_l: 0.0}",  # the design's, before the file's loop
         ],
     )
     theta = np.linspace(0.0, 2 * np.pi * 0.1, 41)[:6]

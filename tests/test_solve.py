@@ -367,7 +367,8 @@ def test_the_place_of_the_largest_error_names_the_oscillation_and_what_damps_it(
     words = error_place_words({**where, "unresolved": [{**axial, "components": ["dl_1", "l_1"]}]})
     assert "an oscillation at 460.7 rad per rad of θ (undamped, mostly dl_1 and l_1)" in words
     assert "runs 5.5x faster than the interval resolves" in words
-    assert "control.tension.mu_l" in words and "Fig. 5 (retrieve_e005.yaml, μl = 10) did" in words
+    assert "control.tension.mu_l" in words and "Fig. 5 (retrieve_e005.yaml, μl = 10)" in words
+    assert "Fig. 4 (retrieve3.yaml, μl = 30)" in words
     looped = error_place_words({**where, "unresolved": [{**axial, "components": ["dl_1"]}]}, 10.0)
     assert "the reel's tension loop (control.tension.mu_l = 10) damps" in looped
     assert "Fig. 5" not in looped

@@ -267,7 +267,7 @@ class MeshSpec(_Spec):
 
 class RefineSpec(_Spec):
     tolerance: Number = Field(default=1e-4, gt=0)
-    rounds: int = Field(default=4, ge=0, le=20)
+    rounds: int = Field(default=6, ge=0, le=20)
     max_intervals: int = Field(default=1500, ge=2)
 
 

@@ -579,9 +579,10 @@ def error_place_words(where: dict, mu_l: float = 0.0) -> str:
             "window's end)"
         )
         if any(name.lstrip("d").startswith("l_") for m in modes[:2] for name in m["components"]):
-            # Measured with mu_l = 10, nu_l = 0.002: Fig. 5's refinement went from 2.7e-4
-            # to 8.0e-5 (its 1e-4 tolerance) to the same objective; Fig. 4's from 2.6e-4
-            # to 7.0e-4 (docs/optimize.md, "Known limits"). A fact, not a cure.
+            # Measured with nu_l = 0.002: Fig. 5's refinement went from 2.7e-4 to 8.0e-5 (its
+            # 1e-4 tolerance) with mu_l = 10, to the same objective; Fig. 4's (with its
+            # mechanism, 6 rounds) ended at 3.5e-4 with mu_l = 10 and 8.1e-5 with mu_l = 30
+            # (docs/optimize.md, "Known limits"). A fact, not a cure.
             if mu_l > 0:
                 words += (
                     f"; the reel's tension loop (control.tension.mu_l = {mu_l:g}) damps a "
@@ -591,9 +592,9 @@ def error_place_words(where: dict, mu_l: float = 0.0) -> str:
             else:
                 words += (
                     "; a tether's axial vibration is damped by the reel's tension loop, "
-                    "control.tension.mu_l (ζ = μl / (2 m_red ω)), which on Fig. 4 "
-                    "(retrieve3.yaml) did not let refinement reach its tolerance and on "
-                    "Fig. 5 (retrieve_e005.yaml, μl = 10) did"
+                    "control.tension.mu_l (ζ = μl / (2 m_red ω)), with which refinement "
+                    "reached its tolerance on Fig. 5 (retrieve_e005.yaml, μl = 10) and on "
+                    "Fig. 4 (retrieve3.yaml, μl = 30)"
                 )
     return words
 

@@ -115,7 +115,7 @@ class OcpSettings:
     points: str = "radau"
     grading: str = "spin"
     refine_tolerance: float = 1e-4
-    refine_rounds: int = 4
+    refine_rounds: int = 6
     max_intervals: int = 1500
     jit: bool = True
     guess: str = "sine"
