@@ -377,3 +377,62 @@ def test_the_place_of_the_largest_error_names_the_oscillation_and_what_damps_it(
     )
     assert "(ζ = 0.05, mostly dphi_1 and phi_1)" in words
     assert "control.tension" not in words
+
+
+def test_a_replay_below_the_taut_floor_raises_the_collocation_floor_on_the_same_mesh(
+    monkeypatch,
+):
+    """The coarse Fig. 5 retrieval, whose first re-simulation is made to report tether 1
+    going 5e-5 below its strain floor between collocation points (its real smallest slack
+    is 6.6e-5): the same 40 intervals are solved again with the collocation's floor raised
+    by 1.5 x 5e-5, which the new optimum holds at every point, and optimize() verifies the
+    re-simulation of that optimum (the rounds' own, not a third)."""
+    from tssopt.optimal import driver
+    from tssopt.optimal.verification import BACKOFF_FACTOR
+
+    real, replayed = driver._replay, []
+
+    def replay(problem, manoeuvre, settings, result, grid):
+        collocation, optimal, verification = real(problem, manoeuvre, settings, result, grid)
+        replayed.append(result)
+        if len(replayed) == 1:
+            verification["constraints"]["taut_1"].update(min_slack=-5e-5, holds=False)
+            verification["constraints_hold"] = False
+        return collocation, optimal, verification
+
+    monkeypatch.setattr(driver, "_replay", replay)
+    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
+    report = driver.optimize(load_problem(PROBLEMS / "retrieve_e005.yaml", sets))
+    first, second = report.rounds
+    backoff = BACKOFF_FACTOR * 5e-5
+    assert first["intervals"] == second["intervals"] == 40
+    assert "taut_backoff" not in first and second["taut_backoff"] == pytest.approx(backoff)
+    # Against the file's floor (1e-6): the raised floor binds where the slack was 6.6e-5.
+    assert report.result.constraint_margins["taut_1"] == pytest.approx(backoff, rel=1e-6)
+    assert len(replayed) == 2 and replayed[-1] is report.result
+    assert report.verification["constraints"]["taut_1"]["min_slack"] > 0.5 * backoff
+    assert report.status == "optimal", report.message
+    assert not any("taut floor" in warning for warning in report.warnings)
+
+
+def test_the_taut_back_off_is_the_largest_shortfall_with_a_margin():
+    """v05's minimum-time retrieval went 2.13e-6 below its 1e-6 strain floor between points:
+    the collocation's floor rises by 1.5 x that, and a second shortfall adds to the first."""
+    from tssopt.optimal.settings import OcpSettings
+    from tssopt.optimal.verification import taut_backoff
+
+    def checks(*slacks):
+        return {
+            "constraints": {
+                f"taut_{j}": {"min_slack": slack, "holds": slack >= -1e-8}
+                for j, slack in enumerate(slacks, start=1)
+            }
+            | {"spin_1": {"min_slack": -1.0, "holds": False}}  # not the floor's to fix
+        }
+
+    settings = OcpSettings(min_strain=1e-6)
+    assert taut_backoff(checks(-2.13e-6, 4e-5), settings) == pytest.approx(3.195e-6)
+    raised = OcpSettings(min_strain=1e-6, taut_backoff=3.195e-6)
+    assert taut_backoff(checks(-4e-7, -1e-7), raised) == pytest.approx(3.195e-6 + 6e-7)
+    assert taut_backoff(checks(-5e-9, 1e-6), settings) is None  # within the tolerance
+    assert taut_backoff(checks(-2e-6), OcpSettings(min_strain=None)) is None  # no floor

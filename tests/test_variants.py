@@ -12,10 +12,9 @@ from tssopt.cli import main
 VARIANTS = sorted((Path(__file__).parent.parent / "problems" / "variants").glob("*.yaml"))
 
 # Measured with benchmarks/variants.py (2 cores); a strict xfail turns red once it passes.
-NOT_YET = {
-    "v05_min_time_retrieval": "acceptable, not optimal: the re-simulation goes slack between "
-    "collocation points (refinement within its tolerance in 3 rounds; 28 s, 114 iterations)",
-}
+# (v05 was one until the solve raised the collocation's taut floor where the
+# re-simulation went below it: optimal since, in 5 rounds, 22.5 s.)
+NOT_YET: dict[str, str] = {}
 # Solved only with a wall-time limit per IPOPT call that hands over to the fallback: v09's
 # first attempt wanders at 0.8 s per iteration (MUMPS reallocating; not done in 400 s
 # without the limit), the fallback (perturb_always_cd = no) from the same guess then

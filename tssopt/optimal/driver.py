@@ -18,6 +18,7 @@ paper's sine law (the manoeuvre and the baseline) and its
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -26,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tssopt.compiled import error_line
+from tssopt.optimal.constraints import taut_bound
 from tssopt.optimal.grid import Mesh, initial_mesh
 from tssopt.optimal.guess import initial_guess, warm_guess
 from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
@@ -54,7 +56,7 @@ from tssopt.optimal.terms import (
     trajectory_terms,
     weighted_total,
 )
-from tssopt.optimal.verification import agreement, verify
+from tssopt.optimal.verification import agreement, taut_backoff, verify
 from tssopt.params import TWO_PI
 from tssopt.simulate import sampled_trajectory, simulate
 from tssopt.trajectory import Trajectory
@@ -145,8 +147,18 @@ def optimize(
     if damping is not None:
         warnings.append(damping["message"])
         log(f"warning: {damping['message']}")
+    replays = {}  # the last replay the rounds made (of their last optimum, as a rule)
+
+    def replay_of(candidate: CollocationResult) -> dict:
+        log("verification: re-simulating the optimum with IDAS")
+        begun = time.perf_counter()
+        replay = _replay(problem, manoeuvre, settings, candidate, grid)
+        spent = replays.get("time", 0.0) + time.perf_counter() - begun
+        replays.update(result=candidate, replay=replay, time=spent)
+        return replay[2]
+
     result, rounds, interrupted = _solve_rounds(
-        manoeuvre, settings, mesh, first, reference, warnings, verbose, log
+        manoeuvre, settings, mesh, first, reference, warnings, verbose, log, replay_of
     )
     if interrupted:
         log("interrupted: writing IPOPT's last iterate, not verified")
@@ -167,10 +179,10 @@ def optimize(
             warnings=warnings,
             timing=_timing(started, rounds, 0.0),
         )
-    log("verification: re-simulating the optimum with IDAS")
-    verified = time.perf_counter()
-    collocation, optimal, verification = _replay(problem, manoeuvre, settings, result, grid)
-    verified = time.perf_counter() - verified
+    if replays.get("result") is not result:  # the rounds kept an earlier optimum
+        replay_of(result)
+    collocation, optimal, verification = replays["replay"]
+    verified = replays["time"]
     window = result.window
     terms = {
         "optimal_collocation": dict(result.objective_terms),
@@ -181,6 +193,7 @@ def optimize(
     }
     weighted = {name: weighted_total(values, settings, reference) for name, values in terms.items()}
     warnings += gains_at_bounds(result.gains, settings)
+    warnings += _backoff_warnings(rounds, verification, settings)
     baseline_actuators = actuator_peaks(
         baseline, manoeuvre, settings, manoeuvre.gains, manoeuvre.horizon
     )
@@ -357,13 +370,30 @@ def _spin_rates(baseline: Trajectory, manoeuvre: Manoeuvre) -> tuple[np.ndarray,
     return fraction, np.abs(baseline.states[in_window][:, columns]).max(axis=1)
 
 
+BACKOFF_ROUNDS = 2
+"""Most rounds that raise the collocation's taut floor after a re-simulation went below it
+(:func:`~tssopt.optimal.verification.taut_backoff`), beyond ``refine.rounds``."""
+
+
 def _solve_rounds(
-    manoeuvre, settings, mesh: Mesh, current: dict, reference, warnings, verbose, log
+    manoeuvre,
+    settings,
+    mesh: Mesh,
+    current: dict,
+    reference,
+    warnings,
+    verbose,
+    log,
+    replay_of: Callable[[CollocationResult], dict] | None = None,
 ) -> tuple[CollocationResult, list[dict], bool]:
     """Solve, check every interval's error, refine and re-solve, up to the limits.
 
-    Returns the last round's result, every round's record and whether the user
-    interrupted IPOPT (the result is then its last iterate).
+    When the rounds are done (refined to the tolerance or at a limit), ``replay_of``
+    re-simulates the optimum and returns its verification; if the re-simulation goes
+    below the taut floor between collocation points, the same mesh is solved again with
+    the collocation's floor raised (at most ``BACKOFF_ROUNDS`` times, beyond the
+    refinement's rounds). Returns the last round's result, every round's record and
+    whether the user interrupted IPOPT (the result is then its last iterate).
     """
     rounds = []
     fallback_used = False
@@ -371,7 +401,8 @@ def _solve_rounds(
     cuts = []  # linear conditions on the gains that keep the closed loop damped
     box = gain_trust_region(manoeuvre, settings, manoeuvre.gains)  # this round's gains
     current["gain_box"] = box
-    for round_number in range(settings.refine_rounds + 1):
+    backoffs = 0  # rounds that raised the taut floor, each one more round than refinement's
+    for round_number in itertools.count():
         log(f"round {round_number + 1}: {mesh.intervals} intervals, degree {settings.degree}")
         warm = round_number > 0
         try:
@@ -415,7 +446,8 @@ def _solve_rounds(
             )
             return previous, rounds, False
         checked = time.perf_counter()
-        final = round_number == settings.refine_rounds or mesh.intervals >= settings.max_intervals
+        last_round = round_number >= settings.refine_rounds + backoffs
+        final = last_round or mesh.intervals >= settings.max_intervals
         # No round follows the last: its check runs alone, on both threads.
         local_ends, chain_ends = (
             (None, None) if final else _ends_or_none(result, manoeuvre, settings)
@@ -432,6 +464,8 @@ def _solve_rounds(
                 f"mesh refinement stopped: the interval-error check failed ({error_line(error)})",
             )
         rounds.append(_round_record(result, errors, time.perf_counter() - checked, failed_attempt))
+        if settings.taut_backoff:  # this round's collocation held its tethers above the floor
+            rounds[-1]["taut_backoff"] = settings.taut_backoff
         if components is not None:
             rounds[-1]["largest_error_at"] = _largest_error_at(manoeuvre, result, components)
         log(
@@ -458,10 +492,22 @@ def _solve_rounds(
         ]
         if held:
             log(f"  {', '.join(held)} at the edge of this round's trust region: it moves on")
-        if resolved and cut is None and not held:
+        done = resolved and cut is None and not held
+        backoff = None
+        if (done or final) and replay_of is not None and backoffs < BACKOFF_ROUNDS:
+            backoff = taut_backoff(replay_of(result), settings)
+        if backoff is not None:  # the same mesh again, its taut floor raised
+            backoffs += 1
+            label, floor = taut_bound(settings)
+            log(
+                f"  the re-simulation goes below the taut floor between collocation points: "
+                f"the next round keeps the collocation's {label} {backoff:.3g} above "
+                f"{floor:g} (round {round_number + 2}, not counted in refine.rounds)"
+            )
+            settings = replace(settings, taut_backoff=backoff)
+        elif done:
             break
-        last_round = round_number == settings.refine_rounds
-        if final:
+        elif final:
             if not resolved:
                 where = rounds[-1]["largest_error_at"]
                 where["unresolved"] = unresolved_oscillations(
@@ -490,7 +536,7 @@ def _solve_rounds(
                     f"({cut['damping']:.3g} at the last round)"
                 )
             break
-        if not resolved:
+        if not resolved and backoff is None:  # a back-off round keeps the mesh
             mesh = refine_mesh(
                 mesh, errors, settings.refine_tolerance, settings.degree, settings.max_intervals
             )
@@ -510,6 +556,22 @@ def _solve_rounds(
             )
             break
     return result, rounds, False
+
+
+def _backoff_warnings(rounds: list[dict], verification: dict, settings: OcpSettings) -> list:
+    """What the rounds that raised the taut floor did not achieve (nothing if they did)."""
+    backoff = max((entry.get("taut_backoff", 0.0) for entry in rounds), default=0.0)
+    checks = verification["constraints"]
+    failing = [name for name, check in checks.items() if name.startswith("taut_")]
+    failing = [name for name in failing if not checks[name]["holds"]]
+    if not backoff or not failing:
+        return []
+    label, floor = taut_bound(settings)
+    return [
+        f"raising the collocation's {label} to {backoff:.3g} above its floor ({floor:g}, "
+        f"{sum('taut_backoff' in entry for entry in rounds)} rounds) did not keep the "
+        f"re-simulation's {', '.join(failing)} above it between collocation points"
+    ]
 
 
 def _ends_or_none(result, manoeuvre, settings):

@@ -313,10 +313,17 @@ def _report_markdown(
     lines += _mode_lines(verification.get("modes", {}))
     lines += ["", "## Mesh", ""]
     for number, entry in enumerate(report.rounds, start=1):
+        raised = entry.get("taut_backoff")
         lines.append(
             f"- round {number}: {entry['intervals']} intervals, IPOPT {entry['status']} in "
             f"{entry['iterations']} iterations ({entry['solve_time_s']:.1f} s), largest "
             f"interval error {entry['max_interval_error']:.2e}"
+            + (
+                f"; the collocation's taut floor raised by {raised:.3g}, because the "
+                "re-simulation went below it between collocation points"
+                if raised
+                else ""
+            )
         )
     where = _kept_round(report).get("largest_error_at")
     if where is not None:

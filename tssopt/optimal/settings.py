@@ -69,7 +69,11 @@ class OcpSettings:
     ``attitude_noise`` [rad] and ``rate_noise`` [rad per unit of τ = Ω t] are the 1σ errors
     of the attitude and rate the offset law feeds back: the stroke and speed limits keep
     ``noise_sigmas`` σ of the motion they command in reserve
-    (:func:`~tssopt.optimal.constraints.noise_reserves`).
+    (:func:`~tssopt.optimal.constraints.noise_reserves`). ``taut_backoff`` is not a file
+    key: the solve sets it when a re-simulation went below the taut floor between
+    collocation points, and the collocation then keeps the strain (or the tension)
+    ``min_strain + taut_backoff`` (``min_tension + taut_backoff``) at its points, while the
+    re-simulation is still checked against the floor itself.
 
     Raises
     ------
@@ -88,6 +92,7 @@ class OcpSettings:
     target_spin_rate: float | None = None
     min_strain: float | None = 1e-6
     min_tension: float | None = None
+    taut_backoff: float = 0.0
     spin_margin: float | None = 0.1
     max_rate: float | None = None
     max_acceleration: float | None = None

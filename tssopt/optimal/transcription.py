@@ -469,7 +469,8 @@ class Transcription:
         quantity, bound = taut_bound(settings)
         groups = [("residual", nq, 0.0, 0.0)]
         if settings.min_tension is not None or settings.min_strain is not None:
-            groups.append(("taut", nt, bound / nominal[quantity], np.inf))
+            floor = bound + settings.taut_backoff  # the solve's back-off, if any
+            groups.append(("taut", nt, floor / nominal[quantity], np.inf))
         if settings.spin_margin is not None:
             groups += [("spin", nt, 0.0, np.inf), ("rate", nt, 0.0, np.inf)]
         for name, _, _, _, two_sided in active_limits(settings):

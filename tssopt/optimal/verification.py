@@ -28,7 +28,14 @@ from tssopt.optimal.settings import OcpSettings
 from tssopt.optimal.terms import actuator_peaks, weighted_terms
 from tssopt.trajectory import Trajectory
 
-__all__ = ["ACTUATOR_TOLERANCE", "TERM_TOLERANCE", "agreement", "verify"]
+__all__ = [
+    "ACTUATOR_TOLERANCE",
+    "BACKOFF_FACTOR",
+    "TERM_TOLERANCE",
+    "agreement",
+    "taut_backoff",
+    "verify",
+]
 
 TERM_TOLERANCE = 0.05
 """Largest |re-simulated - collocation| of a weighted objective term, as a fraction of the
@@ -127,6 +134,36 @@ def verify(
         "constraints_hold": all(c["holds"] for c in checks.values()),
         "samples": int(inside.sum()),
     }
+
+
+BACKOFF_FACTOR = 1.5
+"""How much beyond the re-simulation's shortfall below the taut floor the collocation's
+floor is raised (:func:`taut_backoff`)."""
+
+
+def taut_backoff(verification: dict, settings: OcpSettings) -> float | None:
+    """How far above the taut floor the collocation should keep its tethers, or None.
+
+    When the re-simulation goes below the floor (``min_strain`` or ``min_tension``)
+    between collocation points while the collocation holds it at its points, the two
+    differ by what collocation does not resolve there: on a minimum-time retrieval
+    (``problems/variants/v05``) the strain rings at the tether's axial frequency and
+    touches the floor at points, and its troughs in the re-simulation lie about 2e-6
+    lower. The collocation's floor is then raised by ``BACKOFF_FACTOR`` times the largest
+    shortfall, beyond any back-off it had (``settings.taut_backoff``), and the design
+    solved again; the re-simulation is still checked against the floor itself. None when
+    every taut check holds, or the collocation has no taut constraint to raise.
+    """
+    if settings.min_strain is None and settings.min_tension is None:
+        return None
+    shortfalls = [
+        -check["min_slack"]
+        for name, check in verification.get("constraints", {}).items()
+        if name.startswith("taut_") and not check["holds"]
+    ]
+    if not shortfalls:
+        return None
+    return settings.taut_backoff + BACKOFF_FACTOR * max(shortfalls)
 
 
 def _actuator_comparison(result, collocation, optimal, manoeuvre, settings) -> dict:
