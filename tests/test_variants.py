@@ -15,11 +15,10 @@ VARIANTS = sorted((Path(__file__).parent.parent / "problems" / "variants").glob(
 # (v05 was one until the solve raised the collocation's taut floor where the
 # re-simulation went below it: optimal since, in 5 rounds, 22.5 s.)
 NOT_YET: dict[str, str] = {}
-# Solved only with a wall-time limit per IPOPT call that hands over to the fallback: v09's
-# first attempt wanders at 0.8 s per iteration (MUMPS reallocating; not done in 400 s
-# without the limit), the fallback (perturb_always_cd = no) from the same guess then
-# converges in 230 iterations, 35 s; 186 s in all, every gain at its upper bound.
-WALL_LIMITED = {"v09_retrieve_slow"}
+# Solved only with a wall-time limit per IPOPT call that hands over to the fallback. (v09
+# was, while its first attempt wandered for 400 iterations; since IPOPT's barrier is
+# judged by the KKT error it converges with its defaults: 147 iterations, 41 s.)
+WALL_LIMITED: set[str] = set()
 
 
 @pytest.mark.parametrize("path", VARIANTS, ids=lambda p: p.stem)

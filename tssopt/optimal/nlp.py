@@ -120,6 +120,17 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
         "ipopt.acceptable_tol": 1e-6,
         "ipopt.max_iter": 1000,
         "ipopt.mu_strategy": "adaptive",
+        # The adaptive barrier's free mode can hold mu at its cap (10^-0.7 on
+        # variants/v09, 10^-1.1 on Fig. 4) while the infeasibility wanders at 1e3-1e4;
+        # judged by the KKT error instead of the objective-constraint filter, IPOPT leaves
+        # that mode once the error stops falling. Measured, first rounds (all rounds):
+        # Fig. 4 27 iterations against 96 (57 against 126), deploy_min_time 115 against
+        # 262 (136 against 283), deploy 54 against 49 (132 against 135), v09 125 where it
+        # wandered for 400; Fig. 5, its mechanism and deploy_profile took the same path;
+        # every objective the same to 5 digits. The probing oracle (mu_oracle) instead:
+        # Fig. 4 19, v09 37, but Fig. 5's mechanism 167 against 21, deploy_min_time 676
+        # and a worse deploy_profile (0.926 against 0.855).
+        "ipopt.adaptive_mu_globalization": "kkt-error",
         # Measured on Fig. 5: a tiny regularisation of the constraint block in every KKT
         # factorisation (delta_c ~ 1e-8 mu^0.25) takes IPOPT from 253 iterations to 23:
         # the stiff feedback modes make the KKT matrix nearly singular.
