@@ -436,3 +436,30 @@ def test_the_taut_back_off_is_the_largest_shortfall_with_a_margin():
     assert taut_backoff(checks(-4e-7, -1e-7), raised) == pytest.approx(3.195e-6 + 6e-7)
     assert taut_backoff(checks(-5e-9, 1e-6), settings) is None  # within the tolerance
     assert taut_backoff(checks(-2e-6), OcpSettings(min_strain=None)) is None  # no floor
+
+
+def test_a_back_off_that_does_not_help_stops_after_two_rounds_and_says_so(monkeypatch):
+    """Every re-simulation is made to report tether 1 1e-5 below its floor: the floor is
+    raised twice (1.5e-5, then 3.0e-5: each adds 1.5 x the shortfall), no more, and the
+    solve ends `acceptable` with a warning that names what was tried."""
+    from tssopt.optimal import driver
+    from tssopt.optimal.verification import BACKOFF_FACTOR
+
+    real = driver._replay
+
+    def replay(problem, manoeuvre, settings, result, grid):
+        collocation, optimal, verification = real(problem, manoeuvre, settings, result, grid)
+        verification["constraints"]["taut_1"].update(min_slack=-1e-5, holds=False)
+        verification["constraints_hold"] = False
+        return collocation, optimal, verification
+
+    monkeypatch.setattr(driver, "_replay", replay)
+    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
+    report = driver.optimize(load_problem(PROBLEMS / "retrieve_e005.yaml", sets))
+    raised = [entry.get("taut_backoff") for entry in report.rounds]
+    step = BACKOFF_FACTOR * 1e-5
+    assert raised[0] is None and raised[1:] == pytest.approx([step, 2 * step])
+    assert driver.BACKOFF_ROUNDS == 2 and len(report.rounds) == 3
+    assert report.status == "acceptable" and "violates taut_1" in report.message
+    (warning,) = [w for w in report.warnings if "floor, raised" in w]
+    assert f"raised by up to {2 * step:.3g} above 1e-06 in 2 rounds" in warning

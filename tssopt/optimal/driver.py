@@ -435,6 +435,8 @@ def _solve_rounds(
             rounds.append(
                 _round_record(result, np.full(mesh.intervals, np.nan), 0.0, failed_attempt)
             )
+            if settings.taut_backoff:  # a round that raised the taut floor failed
+                rounds[-1]["taut_backoff"] = settings.taut_backoff
             _warn(
                 warnings,
                 log,
@@ -567,10 +569,11 @@ def _backoff_warnings(rounds: list[dict], verification: dict, settings: OcpSetti
     if not backoff or not failing:
         return []
     label, floor = taut_bound(settings)
+    count = sum("taut_backoff" in entry for entry in rounds)
     return [
-        f"raising the collocation's {label} to {backoff:.3g} above its floor ({floor:g}, "
-        f"{sum('taut_backoff' in entry for entry in rounds)} rounds) did not keep the "
-        f"re-simulation's {', '.join(failing)} above it between collocation points"
+        f"the collocation's {label} floor, raised by up to {backoff:.3g} above {floor:g} in "
+        f"{count} round{'s' if count > 1 else ''}, did not keep the re-simulation's "
+        f"{', '.join(failing)} above {floor:g} between collocation points"
     ]
 
 
