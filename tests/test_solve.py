@@ -379,6 +379,27 @@ def test_the_place_of_the_largest_error_names_the_oscillation_and_what_damps_it(
     assert "control.tension" not in words
 
 
+def _coarse_fig5_replayed_below_the_floor(monkeypatch, shortfall, times):
+    """Optimise the coarse Fig. 5 retrieval (40 intervals, no refinement) with its first
+    ``times`` re-simulations (every one if None) made to report tether 1 ``shortfall``
+    below its strain floor; returns the report and the results that were re-simulated."""
+    from tssopt.optimal import driver
+
+    real, replayed = driver._replay, []
+
+    def replay(problem, manoeuvre, settings, result, grid):
+        collocation, optimal, verification = real(problem, manoeuvre, settings, result, grid)
+        replayed.append(result)
+        if times is None or len(replayed) <= times:
+            verification["constraints"]["taut_1"].update(min_slack=-shortfall, holds=False)
+            verification["constraints_hold"] = False
+        return collocation, optimal, verification
+
+    monkeypatch.setattr(driver, "_replay", replay)
+    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
+    return driver.optimize(load_problem(PROBLEMS / "retrieve_e005.yaml", sets)), replayed
+
+
 def test_a_replay_below_the_taut_floor_raises_the_collocation_floor_on_the_same_mesh(
     monkeypatch,
 ):
@@ -387,22 +408,9 @@ def test_a_replay_below_the_taut_floor_raises_the_collocation_floor_on_the_same_
     is 6.6e-5): the same 40 intervals are solved again with the collocation's floor raised
     by 1.5 x 5e-5, which the new optimum holds at every point, and optimize() verifies the
     re-simulation of that optimum (the rounds' own, not a third)."""
-    from tssopt.optimal import driver
     from tssopt.optimal.verification import BACKOFF_FACTOR
 
-    real, replayed = driver._replay, []
-
-    def replay(problem, manoeuvre, settings, result, grid):
-        collocation, optimal, verification = real(problem, manoeuvre, settings, result, grid)
-        replayed.append(result)
-        if len(replayed) == 1:
-            verification["constraints"]["taut_1"].update(min_slack=-5e-5, holds=False)
-            verification["constraints_hold"] = False
-        return collocation, optimal, verification
-
-    monkeypatch.setattr(driver, "_replay", replay)
-    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
-    report = driver.optimize(load_problem(PROBLEMS / "retrieve_e005.yaml", sets))
+    report, replayed = _coarse_fig5_replayed_below_the_floor(monkeypatch, 5e-5, times=1)
     first, second = report.rounds
     backoff = BACKOFF_FACTOR * 5e-5
     assert first["intervals"] == second["intervals"] == 40
@@ -445,17 +453,7 @@ def test_a_back_off_that_does_not_help_stops_after_two_rounds_and_says_so(monkey
     from tssopt.optimal import driver
     from tssopt.optimal.verification import BACKOFF_FACTOR
 
-    real = driver._replay
-
-    def replay(problem, manoeuvre, settings, result, grid):
-        collocation, optimal, verification = real(problem, manoeuvre, settings, result, grid)
-        verification["constraints"]["taut_1"].update(min_slack=-1e-5, holds=False)
-        verification["constraints_hold"] = False
-        return collocation, optimal, verification
-
-    monkeypatch.setattr(driver, "_replay", replay)
-    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
-    report = driver.optimize(load_problem(PROBLEMS / "retrieve_e005.yaml", sets))
+    report, _ = _coarse_fig5_replayed_below_the_floor(monkeypatch, 1e-5, times=None)
     raised = [entry.get("taut_backoff") for entry in report.rounds]
     step = BACKOFF_FACTOR * 1e-5
     assert raised[0] is None and raised[1:] == pytest.approx([step, 2 * step])

@@ -56,7 +56,12 @@ from tssopt.optimal.terms import (
     trajectory_terms,
     weighted_total,
 )
-from tssopt.optimal.verification import agreement, taut_backoff, verify
+from tssopt.optimal.verification import (
+    agreement,
+    failing_taut_checks,
+    taut_backoff,
+    verify,
+)
 from tssopt.params import TWO_PI
 from tssopt.simulate import sampled_trajectory, simulate
 from tssopt.trajectory import Trajectory
@@ -563,9 +568,7 @@ def _solve_rounds(
 def _backoff_warnings(rounds: list[dict], verification: dict, settings: OcpSettings) -> list:
     """What the rounds that raised the taut floor did not achieve (nothing if they did)."""
     backoff = max((entry.get("taut_backoff", 0.0) for entry in rounds), default=0.0)
-    checks = verification["constraints"]
-    failing = [name for name, check in checks.items() if name.startswith("taut_")]
-    failing = [name for name in failing if not checks[name]["holds"]]
+    failing = failing_taut_checks(verification)
     if not backoff or not failing:
         return []
     label, floor = taut_bound(settings)

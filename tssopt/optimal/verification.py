@@ -33,6 +33,7 @@ __all__ = [
     "BACKOFF_FACTOR",
     "TERM_TOLERANCE",
     "agreement",
+    "failing_taut_checks",
     "taut_backoff",
     "verify",
 ]
@@ -156,14 +157,20 @@ def taut_backoff(verification: dict, settings: OcpSettings) -> float | None:
     """
     if settings.min_strain is None and settings.min_tension is None:
         return None
-    shortfalls = [
-        -check["min_slack"]
+    failing = failing_taut_checks(verification)
+    if not failing:
+        return None
+    shortfall = max(-check["min_slack"] for check in failing.values())
+    return settings.taut_backoff + BACKOFF_FACTOR * shortfall
+
+
+def failing_taut_checks(verification: dict) -> dict:
+    """The taut checks (``taut_1`` ...) of a verification that do not hold, by name."""
+    return {
+        name: check
         for name, check in verification.get("constraints", {}).items()
         if name.startswith("taut_") and not check["holds"]
-    ]
-    if not shortfalls:
-        return None
-    return settings.taut_backoff + BACKOFF_FACTOR * max(shortfalls)
+    }
 
 
 def _actuator_comparison(result, collocation, optimal, manoeuvre, settings) -> dict:
