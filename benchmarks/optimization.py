@@ -133,11 +133,24 @@ def interval_scaling(quick: bool, repeats: int) -> dict:
     return _sweep("retrieve_e005", cases, repeats)
 
 
+IDEAL_MECHANISM = [
+    "control.offset.time_constant_s=0",
+    "optimize.constraints.attitude_noise_deg=null",
+    "optimize.constraints.rate_noise_deg_s=null",
+    "optimize.constraints.min_damping=0",
+    "control.tension.mu_l=30",
+]
+"""retrieve3.yaml as it was before it stated its mechanism's lag and sensor noise (the
+same settings, checked when this was written): the scaling rows keep measuring one
+problem across versions."""
+
+
 def satellite_overrides(n: int) -> list[str]:
-    """retrieve3.yaml's overrides for ``n`` equal satellites, the profile only, 50
-    intervals, one round."""
+    """retrieve3.yaml's overrides for ``n`` equal satellites with the ideal mechanism, the
+    profile only, 50 intervals, one round."""
     ones = "[" + ", ".join(["1.0"] * (n - 1)) + "]"
     return [
+        *IDEAL_MECHANISM,
         f"system.bodies={n}",
         f"system.f={ones}",
         f"system.g={ones}",

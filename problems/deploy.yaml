@@ -44,7 +44,7 @@ optimize:                     # tssopt solve (docs/optimize.md)
     spin_margin: 0.1
     # The mechanism and the tether. At β0' = 280 the tether starts at 1183 N (strain
     # 8.7 %), and the tension makes the pitch and roll loop fast: 0.1-0.3 s periods at the
-    # start. A 1 s lead-screw stage (retrieve_e005_mechanism.yaml) cannot damp that (no
+    # start. A 1 s lead-screw stage (retrieve_e005.yaml's) cannot damp that (no
     # gains found do better than 0.02-0.03, and tssopt solve warns); a voice-coil stage at
     # the tip of each 9 m arm can: ±25 mm of stroke at 0.1 m/s, with a position loop of
     # ~1.6 Hz (a 0.1 s lag). The speed, with the noise's reserve, binds and sets the gains.

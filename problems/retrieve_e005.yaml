@@ -1,7 +1,10 @@
 name: retrieve-e005             # optimal retrieval for Fig. 5 (Kumar & Yasaka 2005)
 description: >
   Two-body retrieval from l0 = 1000 to 500 in 0.1 orbit on an orbit of eccentricity
-  0.05, from β0' = 2 at perigee, with offset control: "high system performance".
+  0.05, from β0' = 2 at perigee (Fig. 5), with offset control through a mechanism that
+  lags its command by 1 s and feeds back noisy attitude and rate measurements: the gains
+  are set by the mechanism's speed, which must keep 3 sigma of the noise's motion in
+  reserve (docs/optimize.md, "The mechanism's lag, sensor noise and damping").
 system:
   bodies: 2
   C: 1.0e8
@@ -18,13 +21,16 @@ initial:
 tethers:
   - {law: sine, from: 1000, to: 500, orbits: 0.1, start: 0.0}
 control:
-  offset: {mu_alpha: 0.2, nu_alpha: 1.0, mu_phi: 0.05, nu_phi: 5.0}
-  # The reel's tension loop, stated, not designed (as in deploy.yaml): Q_l = -mu_l (l' - l0')
-  # - nu_l (l - l0 - d) damps the tether's axial vibration that the retrieval excites,
-  # zeta ~ 0.02 at its 460 rad per rad. Without it (the paper's Fig. 5) that vibration
-  # rings to the window's end, which no mesh of this size resolves: refinement stopped
-  # at 2.7e-4 against its 1e-4 tolerance; with it, 8.0e-5 (measured, CHANGELOG).
-  tension: {mu_l: 10.0, nu_l: 0.002}
+  # The stage below (1 cm/s over ±0.1 m) is a lead screw driven by a stepper with its own
+  # position loop: about 0.16 Hz of bandwidth, a first-order lag of 1 s.
+  offset: {mu_alpha: 0.2, nu_alpha: 1.0, mu_phi: 0.05, nu_phi: 5.0, time_constant_s: 1.0}
+  # The reel's tension loop, stated, not designed: Q_l = -mu_l (l' - l0') - nu_l (l - l0 -
+  # d), 1.6 N per m/s at Table 1's scales (as in retrieve3.yaml). It damps the tether's
+  # axial vibration that the retrieval excites (583 rad per rad near the end; zeta 0.015
+  # with mu_l = 10, 0.09 with 60). Measured with the mechanism below: after 4 rounds
+  # refinement stopped at 1.7e-3 with mu_l = 10 and 4.0e-4 with 30; with 60 it reaches
+  # its 1e-4 tolerance in 6 (9.9e-5, 83 IPOPT iterations), to the same gains within 1 %.
+  tension: {mu_l: 60.0, nu_l: 0.002}
 simulate: {orbits: 0.5, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)
   free: [profile, offset_gains]
@@ -36,11 +42,19 @@ optimize:                     # tssopt solve (docs/optimize.md)
     # The mechanism and the tether. The attachment point rides a small stage at the tip
     # of each 9 m arm: a lead-screw stage of this size moves ~1 cm/s over ±0.1 m, and a
     # 1 mm aramid or UHMWPE tether (break ~300 N) works at 100 N with a safety factor of
-    # 3. The speed limit binds at the first instant and sets mu_alpha and mu_phi; the
-    # stroke (9 mm used) and the tension (5.4 N) do not bind here.
+    # 3. The speed, with the noise's reserve (noise over the lag: 1.8 of the 2.03 allowed,
+    # L_ref Ω units), binds and sets nu_alpha, mu_phi and nu_phi; the damping requirement
+    # sets mu_alpha (rate feedback, the noisiest): with min_damping stated the derivative
+    # gains have no default floor (with the old floor of 0.05 it ended there, warned).
+    # The stroke (7.5 mm used) and the tension (5.4 N) do not bind here.
     max_offset_speed_m_s: 0.01
     max_offset_stroke_m: 0.1
     max_tension_N: 100.0
+    # What the law feeds back (1 sigma): a small-satellite star tracker's 18 arcsec, and a
+    # fibre-optic gyro's angle random walk of 0.003 deg/sqrt(h) read at 1 Hz (5e-5 deg/s).
+    attitude_noise_deg: 0.005
+    rate_noise_deg_s: 5.0e-5
+    min_damping: 0.1            # a pitch or roll mode less damped is not a design
   mesh: {intervals: 100, degree: 3}
-  refine: {tolerance: 1.0e-4, rounds: 4}
+  refine: {tolerance: 1.0e-4, rounds: 6}
   guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)

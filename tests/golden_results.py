@@ -1,6 +1,6 @@
 """The bundled designs' numbers, recorded once and compared after every change.
 
-``python tests/golden_results.py`` solves every bundled design (``SOLVE_FILES`` below) with
+``python tests/golden_results.py`` solves every bundled design (``DESIGNS`` below) with
 its file's settings and writes ``tests/golden/bundled_designs.json``: per design the IPOPT
 status, iterations and objective of every round, the collocation, re-simulated and sine-law
 objective totals, the optimal gains and duration, and the verification figures.
@@ -15,17 +15,18 @@ import sys
 from pathlib import Path
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
+FIXTURES = Path(__file__).parent / "problems"
 GOLDEN = Path(__file__).parent / "golden" / "bundled_designs.json"
-# name -> (problem file, --set overrides). The coarse Fig. 5 is the default suite's check.
+# name -> (problem file, --set overrides). The coarse Fig. 5 (the ideal mechanism's, a test
+# fixture since the bundled file states its lag and noise) is the default suite's check.
 DESIGNS = {
-    "retrieve_e005": ("retrieve_e005", ()),
-    "retrieve_e005_mechanism": ("retrieve_e005_mechanism", ()),
-    "retrieve3": ("retrieve3", ()),
-    "deploy": ("deploy", ()),
-    "deploy_profile": ("deploy_profile", ()),
-    "deploy_min_time": ("deploy_min_time", ()),
+    "retrieve_e005": (PROBLEMS / "retrieve_e005.yaml", ()),
+    "retrieve3": (PROBLEMS / "retrieve3.yaml", ()),
+    "deploy": (PROBLEMS / "deploy.yaml", ()),
+    "deploy_profile": (PROBLEMS / "deploy_profile.yaml", ()),
+    "deploy_min_time": (PROBLEMS / "deploy_min_time.yaml", ()),
     "retrieve_e005_coarse": (
-        "retrieve_e005",
+        FIXTURES / "retrieve_e005_ideal.yaml",
         ("optimize.mesh.intervals=40", "optimize.refine.rounds=1"),
     ),
 }
@@ -37,8 +38,8 @@ def design_numbers(name: str) -> dict:
     from tssopt.optimal.output import summary_of
     from tssopt.problem import load_problem
 
-    file, overrides = DESIGNS[name]
-    problem = load_problem(PROBLEMS / f"{file}.yaml", overrides)
+    path, overrides = DESIGNS[name]
+    problem = load_problem(path, overrides)
     report = optimize(problem)
     summary = summary_of(report, problem)
     verification = summary["verification"]

@@ -9,6 +9,8 @@ from tssopt.cli import main
 from tssopt.problem import ProblemError, load_problem
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
+# Fig. 5 with the ideal mechanism: a fast, well-known design for tests of the machinery.
+IDEAL_FIG5 = Path(__file__).parent / "problems" / "retrieve_e005_ideal.yaml"
 COARSE = ["optimize.mesh.intervals=40", "optimize.refine.rounds=1"]
 
 
@@ -52,7 +54,7 @@ def test_a_bad_solver_option_is_bad_input(tmp_path, capsys, option, reason):
     code = main(
         [
             "solve",
-            str(PROBLEMS / "retrieve_e005.yaml"),
+            str(IDEAL_FIG5),
             "-o",
             str(out),
             "-q",
@@ -78,9 +80,7 @@ def test_an_offset_speed_limit_sets_the_derivative_gains_and_holds_in_re_simulat
         f"optimize.constraints.max_offset_speed={limit}",
     ]
     arguments = [f"--set={o}" for o in overrides]
-    assert (
-        main(["solve", str(PROBLEMS / "retrieve_e005.yaml"), "-o", str(out), "-q", *arguments]) == 0
-    )
+    assert main(["solve", str(IDEAL_FIG5), "-o", str(out), "-q", *arguments]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "optimal"
     check = summary["verification"]["constraints"]["offset_speed"]

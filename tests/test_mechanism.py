@@ -22,6 +22,8 @@ from tssopt.problem import ProblemError, load_problem, parse_problem, read_mappi
 from tssopt.simulate import IntegratorOptions, sampled_trajectory, simulate
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
+# Fig. 5 with the ideal mechanism: a fast, well-known design for tests of the machinery.
+IDEAL_FIG5 = Path(__file__).parent / "problems" / "retrieve_e005_ideal.yaml"
 FIG5 = PROBLEMS / "fig5.yaml"
 OPTIONS = IntegratorOptions(rtol=1e-10, atol=1e-12)
 
@@ -86,7 +88,7 @@ def test_a_fast_mechanism_converges_to_the_ideal_one_linearly_in_its_time_consta
 
 
 def test_time_constant_in_seconds_uses_the_problem_scales():
-    problem = load_problem(PROBLEMS / "retrieve_e005.yaml", ["control.offset.time_constant_s=5"])
+    problem = load_problem(IDEAL_FIG5, ["control.offset.time_constant_s=5"])
     assert problem.inputs.offsets.time_constant == pytest.approx(5 * 0.0011, rel=1e-12)
     assert problem.inputs.lagged and problem.inputs.mechanism_size(Layout(2)) == 4
 
@@ -132,7 +134,7 @@ def test_noise_reserves_are_the_commanded_noise_and_its_speed_through_the_lag():
 
 def test_noise_in_degrees_is_converted_and_bad_noise_is_refused():
     problem = load_problem(
-        PROBLEMS / "retrieve_e005.yaml",
+        IDEAL_FIG5,
         [
             "control.offset.time_constant_s=2",
             "optimize.constraints.attitude_noise_deg=0.005",
@@ -161,7 +163,7 @@ def test_noise_with_a_speed_limit_and_an_ideal_mechanism_is_refused_before_solvi
 ):
     out = tmp_path / "out"
     noisy = "--set=optimize.constraints.attitude_noise_deg=0.005"
-    assert main(["solve", str(PROBLEMS / "retrieve_e005.yaml"), "-o", str(out), noisy]) == 2
+    assert main(["solve", str(IDEAL_FIG5), "-o", str(out), noisy]) == 2
     error = capsys.readouterr().err
     assert "control.offset.time_constant" in error and "any speed" in error
     assert not out.exists()
@@ -171,7 +173,7 @@ def test_noise_with_a_speed_limit_and_an_ideal_mechanism_is_refused_before_solvi
 def _held_problem(time_constant_s: float, gains: dict):
     """retrieve_e005's satellites on a circular orbit with the length held at 1000: a
     time-invariant closed loop, so its eigenvalues are exact for all time."""
-    data = read_mapping(PROBLEMS / "retrieve_e005.yaml")
+    data = read_mapping(IDEAL_FIG5)
     data["orbit"] = {"e": 0.0}
     data["tethers"] = [{"law": "constant", "length": 1000.0}]
     data["control"]["offset"] = {**gains, "time_constant_s": time_constant_s}
@@ -290,16 +292,16 @@ def test_a_damping_cut_is_the_linearised_damping_of_the_least_damped_mode():
 
 
 def test_the_gains_trust_region_is_a_factor_of_three_with_a_lagged_mechanism():
-    problem = load_problem(PROBLEMS / "retrieve_e005_mechanism.yaml")
+    problem = load_problem(PROBLEMS / "retrieve_e005.yaml")
     settings = problem.optimize
     manoeuvre = manoeuvre_of(problem, settings)
     centre = {"mu_alpha": 0.06, "nu_alpha": 9.0, "mu_phi": 0.2, "nu_phi": 0.0}
     box = gain_trust_region(manoeuvre, settings, centre)
-    assert box["mu_alpha"] == pytest.approx((0.05, 0.18))  # the lower bound 0.05 holds
+    assert box["mu_alpha"] == pytest.approx((0.02, 0.18))  # min_damping: no floor of 0.05
     assert box["nu_alpha"] == pytest.approx((3.0, 10.0))  # the upper bound 10 holds
     assert box["mu_phi"] == pytest.approx((0.2 / 3, 0.5))
     assert "nu_phi" not in box  # a gain at zero keeps its own bounds
-    ideal = load_problem(PROBLEMS / "retrieve_e005.yaml")
+    ideal = load_problem(IDEAL_FIG5)
     assert gain_trust_region(manoeuvre_of(ideal, ideal.optimize), ideal.optimize, centre) == {}
 
 
@@ -308,7 +310,7 @@ def test_the_next_round_starts_from_the_nearest_gains_its_conditions_allow():
     them to the nearest gains (relatively) that meet it: on the condition, and there
     g - g0 is parallel to diag(g0)² c (the least-squares step onto one half-space);
     inside the box; and unchanged when the conditions already hold."""
-    problem = load_problem(PROBLEMS / "retrieve_e005_mechanism.yaml")
+    problem = load_problem(PROBLEMS / "retrieve_e005.yaml")
     settings = problem.optimize
     gains = {
         "mu_alpha": 0.1,
@@ -362,7 +364,7 @@ def test_the_lag_reaches_the_design_when_the_start_gains_are_zero():
     zero = [f"control.offset.{name}=0" for name in OFFSET_GAINS]
     from_zero = [f"optimize.gains.{name}=[0, 1]" for name in OFFSET_GAINS]
     lag = "control.offset.time_constant_s=1"
-    problem = load_problem(PROBLEMS / "retrieve_e005.yaml", [*zero, *from_zero, lag])
+    problem = load_problem(IDEAL_FIG5, [*zero, *from_zero, lag])
     assert not problem.inputs.lagged  # nothing moves the attachments in simulation
     manoeuvre = manoeuvre_of(problem, problem.optimize)
     assert manoeuvre.time_constant == pytest.approx(0.0011, rel=1e-12)

@@ -1,5 +1,7 @@
 """IPOPT's multipliers carried from one refinement round's mesh to the next."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -13,6 +15,8 @@ from tssopt.optimal.transcription import Transcription
 from tssopt.problem import load_problem
 
 PROBLEMS = "problems"
+# Fig. 5 with the ideal mechanism: a fast, well-known design for tests of the machinery.
+IDEAL_FIG5 = Path(__file__).parent / "problems" / "retrieve_e005_ideal.yaml"
 
 
 @pytest.mark.parametrize(
@@ -50,7 +54,7 @@ def test_the_multipliers_densities_do_not_depend_on_the_mesh(monkeypatch):
     12 % per component). Without the widths in the residual's weight the split intervals
     would halve its density: the test tells."""
     problem = load_problem(
-        f"{PROBLEMS}/retrieve_e005.yaml",
+        IDEAL_FIG5,
         ["optimize.mesh.intervals=40", "optimize.refine.rounds=1"],
     )
     results = []

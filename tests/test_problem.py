@@ -225,3 +225,20 @@ def test_physical_and_nondimensional_keys_exclude_each_other():
     data = yaml.safe_load((PROBLEMS / "fig3-physical.yaml").read_text())
     data["system"]["C"] = 1e8
     assert any("system.C: not allowed together" in line for line in problems_of(data))
+
+
+def test_a_stated_damping_requirement_replaces_the_derivative_gain_floors():
+    """The default floors of μα and μφ (0.05, 0.01) stand for a damping requirement; a
+    file that states min_damping gets floors of 0 (the requirement sets them), the
+    proportional gains keep theirs, and bounds the file states win either way."""
+    plain = load_problem(PROBLEMS / "retrieve3.yaml", ["optimize.constraints.min_damping=0"])
+    assert plain.optimize.gain_bounds["mu_alpha"] == (0.05, 2.0)
+    assert plain.optimize.gain_bounds["mu_phi"] == (0.01, 0.5)
+    damped = load_problem(PROBLEMS / "retrieve3.yaml")
+    assert damped.optimize.min_damping == 0.1
+    assert damped.optimize.gain_bounds["mu_alpha"] == (0.0, 2.0)
+    assert damped.optimize.gain_bounds["mu_phi"] == (0.0, 0.5)
+    for name in ("nu_alpha", "nu_phi", "mu_l", "nu_l"):
+        assert damped.optimize.gain_bounds[name] == plain.optimize.gain_bounds[name]
+    stated = load_problem(PROBLEMS / "deploy.yaml")  # optimize.gains: mu's from 0.0003
+    assert stated.optimize.gain_bounds["mu_alpha"] == (0.0003, 2.0)

@@ -12,11 +12,12 @@ from tssopt.control import OFFSET_GAINS
 from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.modes import mode_at
 from tssopt.optimal.screens import minimum_reel_time, start_damping_screen
-from tssopt.optimal.settings import DEFAULT_GAIN_BOUNDS
 from tssopt.problem import load_problem
 from tssopt.simulate import simulate
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
+# Fig. 5 with the ideal mechanism: a fast, well-known design for tests of the machinery.
+IDEAL_FIG5 = Path(__file__).parent / "problems" / "retrieve_e005_ideal.yaml"
 
 
 def test_minimum_reel_time_closed_forms():
@@ -73,9 +74,7 @@ def test_a_reel_too_slow_for_the_duration_is_refused_at_once(capsys, tmp_path):
 
 def test_a_fixed_duration_too_short_for_the_reel_is_refused(capsys, tmp_path):
     # retrieve_e005: 1000 -> 500 in 0.1 orbit (0.628 rad) needs |l0'| >= 796 on average.
-    code, error, _ = refused(
-        capsys, tmp_path, PROBLEMS / "retrieve_e005.yaml", "optimize.constraints.max_rate=700"
-    )
+    code, error, _ = refused(capsys, tmp_path, IDEAL_FIG5, "optimize.constraints.max_rate=700")
     assert code == 2
     assert "tether 1 must change its length by 500" in error
     assert "the manoeuvre's 0.1 orbit" in error
@@ -83,30 +82,31 @@ def test_a_fixed_duration_too_short_for_the_reel_is_refused(capsys, tmp_path):
 
 def test_an_initial_state_that_breaks_a_tether_limit_is_refused(capsys, tmp_path):
     # retrieve_e005 starts at strain 6.7e-5 (C = 1e8): tension 0.91 N at Table 1's scales.
-    code, error, _ = refused(
-        capsys, tmp_path, PROBLEMS / "retrieve_e005.yaml", "optimize.constraints.max_tension_N=0.5"
-    )
+    code, error, _ = refused(capsys, tmp_path, IDEAL_FIG5, "optimize.constraints.max_tension_N=0.5")
     assert code == 2
     assert "max_tension: tether 1 starts at tension" in error and "above the limit 0.5 N" in error
-    code, error, _ = refused(
-        capsys, tmp_path, PROBLEMS / "retrieve_e005.yaml", "optimize.constraints.min_strain=0.001"
-    )
+    code, error, _ = refused(capsys, tmp_path, IDEAL_FIG5, "optimize.constraints.min_strain=0.001")
     assert code == 2
     assert "min_strain = 0.001: tether 1 starts at strain 6.7e-05" in error
 
 
-def _fig3_with_a_mechanism(time_constant_s: float):
+def _fig3_with_a_mechanism(time_constant_s: float, gains: str = "{}"):
     """deploy.yaml (Fig. 3, β0' = 280, 1183 N at the start, min_damping 0.1) with another
-    lag and the default gain bounds."""
+    lag and ``gains`` as its gain bounds (the default ones: no derivative floor, since the
+    file states min_damping)."""
     return load_problem(
         PROBLEMS / "deploy.yaml",
         [
             f"control.offset.time_constant_s={time_constant_s}",
             "control.offset.mu_alpha=0.1",
             "control.offset.mu_phi=0.01",
-            "optimize.gains={}",
+            f"optimize.gains={gains}",
         ],
     )
+
+
+OLD_FLOORS = "{mu_alpha: [0.05, 2.0], mu_phi: [0.01, 0.5]}"
+"""The derivative gains' default floors for a file that states no min_damping."""
 
 
 def _screen(problem):
@@ -128,9 +128,11 @@ def _screen(problem):
 def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
     """At Fig. 3's start the tension (1183 N) makes the pitch and roll loop far faster
     than a 1 s mechanism: no gains within the default bounds damp it to 0.1 (measured
-    best 0.021, a 0.28 s period), a 0.1 s mechanism does better (0.071) but not enough.
-    The best damping is the least damped mode of the gains it names, and no worse than
-    the file's own gains'."""
+    best 0.026, a 0.37 s period). A 0.1 s mechanism does better: with the derivative
+    floors of a file without min_damping (μα ≥ 0.05, μφ ≥ 0.01) 0.071, not enough; without
+    them some grid gains meet 0.1 (deploy.yaml's design: μα 0.0068, μφ 0.0026), so no
+    warning. The best damping is the least damped mode of the gains it names, and no
+    worse than the file's own gains'."""
     slow, manoeuvre, baseline, wall = _screen(_fig3_with_a_mechanism(1.0))
     assert wall < 10.0
     assert slow is not None and slow["damping"] < 0.1
@@ -138,8 +140,9 @@ def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
     assert "optimize.constraints.min_damping = 0.1" in message
     assert "control.offset.time_constant_s" in message and "lag 1 s" in message
     assert f"{slow['mode']['period_s']:.3g} s" in message
+    bounds = _fig3_with_a_mechanism(1.0).optimize.gain_bounds
     for name in OFFSET_GAINS:
-        low, high = DEFAULT_GAIN_BOUNDS[name]
+        low, high = bounds[name]
         assert low <= slow["gains"][name] <= high
 
     def damping(gains):
@@ -150,8 +153,10 @@ def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
 
     assert damping(slow["gains"]) == pytest.approx(slow["damping"], rel=1e-9)
     assert damping(dict(manoeuvre.gains)) <= slow["damping"]
-    fast, *_ = _screen(_fig3_with_a_mechanism(0.1))
+    fast, *_ = _screen(_fig3_with_a_mechanism(0.1, OLD_FLOORS))
     assert fast is not None and slow["damping"] < fast["damping"] < 0.1
+    assert fast["gains"]["mu_alpha"] >= 0.05 and fast["gains"]["mu_phi"] >= 0.01
+    assert _screen(_fig3_with_a_mechanism(0.1))[0] is None
     # With the gains fixed only the file's are judged, and the message says so.
     fixed = load_problem(
         PROBLEMS / "deploy.yaml",
@@ -164,10 +169,10 @@ def test_a_mechanism_too_slow_for_fig3s_loop_is_named_in_seconds():
 
 
 def test_the_damping_screen_is_silent_where_the_gains_can_meet_it():
-    """The bundled mechanism files (Fig. 5's 1 s lag, Fig. 3's 0.1 s): their own gains
-    damp the start beyond 0.1, so no warning; and the ideal mechanism has no lag to
-    screen."""
-    for name in ("retrieve_e005_mechanism", "deploy"):
+    """The bundled mechanism files (Fig. 5's and Fig. 4's 1 s lag, Fig. 3's 0.1 s): their
+    own gains damp the start beyond 0.1, so no warning; and the ideal mechanism has no lag
+    to screen."""
+    for name in ("retrieve_e005", "retrieve3", "deploy"):
         assert _screen(load_problem(PROBLEMS / f"{name}.yaml"))[0] is None, name
-    ideal = load_problem(PROBLEMS / "retrieve_e005.yaml", ["optimize.constraints.min_damping=0.1"])
+    ideal = load_problem(IDEAL_FIG5, ["optimize.constraints.min_damping=0.1"])
     assert _screen(ideal)[0] is None

@@ -20,6 +20,8 @@ from tssopt.problem import ProblemError, load_problem
 from tssopt.results import read_csv
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
+# Fig. 5 with the ideal mechanism: a fast, well-known design for tests of the machinery.
+IDEAL_FIG5 = Path(__file__).parent / "problems" / "retrieve_e005_ideal.yaml"
 PAPER_STEADY_STATE_DEG = {"chi": 2.5e-3, "phi": 1.5e-4, "gamma": 3.5e-3, "eta": 2.2e-4}
 
 
@@ -42,13 +44,13 @@ def test_start_gains_outside_their_bounds_are_named(tmp_path):
 
 def test_nothing_free_is_refused():
     with pytest.raises(ProblemError, match=r"optimize\.free: nothing to optimise"):
-        load_problem(PROBLEMS / "retrieve_e005.yaml", ["optimize.free=[]"])
+        load_problem(IDEAL_FIG5, ["optimize.free=[]"])
 
 
 def test_coarse_fig5_retrieval_beats_the_sine_law_and_is_verified(tmp_path):
     out = tmp_path / "out"
     code = solve(
-        PROBLEMS / "retrieve_e005.yaml",
+        IDEAL_FIG5,
         "-o",
         out,
         "-q",
@@ -89,7 +91,7 @@ def test_coarse_fig5_retrieval_beats_the_sine_law_and_is_verified(tmp_path):
     assert any("mesh refinement stopped" in w and place in w for w in summary["warnings"])
     assert f"the largest interval error is {place}" in report
     # Nothing computed is overwritten without --force.
-    again = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q")
+    again = solve(IDEAL_FIG5, "-o", out, "-q")
     assert again == 2
 
 
@@ -108,12 +110,18 @@ def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
     else:
         assert totals["optimal"] < totals["baseline"] / 3, totals
     if name == "deploy_profile":
-        # Fig. 3's steady state (the last half orbit) with the ideal mechanism and exact
-        # measurements, against the paper's figures.
-        satellite = summary["metrics"]["optimal"]["satellites"][0]["max_abs_deg_last_half"]
+        # Fig. 3's steady state (the last half orbit) with deploy.yaml's mechanism and
+        # gains: the profile keeps the pitch and roll the objective weights below the sine
+        # law's with the same gains (measured 1.80e-3 against 1.84e-3 deg, 2.04e-4 against
+        # 2.11e-4), χ within the paper's 2.5e-3 deg (its lost gains, an ideal mechanism),
+        # and the libration η, which offsets cannot reach, at the paper's 2.2e-4 deg.
+        def steady(design):
+            return summary["metrics"][design]["satellites"][0]["max_abs_deg_last_half"]
+
+        for angle in ("chi", "phi"):
+            assert steady("optimal")[angle] < steady("baseline")[angle], angle
+        assert steady("optimal")["chi"] < PAPER_STEADY_STATE_DEG["chi"]
         tether = summary["metrics"]["optimal"]["tethers"][0]
-        for angle in ("chi", "phi", "gamma"):
-            assert satellite[angle] < PAPER_STEADY_STATE_DEG[angle], angle
         assert tether["max_abs_eta_deg_last_half"] < 1.05 * PAPER_STEADY_STATE_DEG["eta"]
 
 
@@ -121,16 +129,19 @@ def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
 @pytest.mark.parametrize(
     ("name", "inside"),
     [
-        # Fig. 5, 1 s lag: μα goes to its lower bound (rate feedback is the noisiest).
-        ("retrieve_e005_mechanism", ("nu_alpha", "mu_phi", "nu_phi")),
+        # Fig. 5 and Fig. 4, a 1 s lag: the speed with the noise's reserve sets να, μφ,
+        # νφ, the damping requirement μα (rate feedback, the noisiest).
+        ("retrieve_e005", ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")),
+        ("retrieve3", ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")),
         # Fig. 3, profile and gains together, a 0.1 s lag at 1183 N: every gain inside.
         ("deploy", ("mu_alpha", "nu_alpha", "mu_phi", "nu_phi")),
     ],
 )
 def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(name, inside, tmp_path):
     """A lagged mechanism with sensor noise: the offset speed plus the noise's reserve
-    binds, the gains end inside their bounds (set by that limit, not by the bounds), the
-    replay agrees, refinement needs no warning, and the closed loop keeps its damping."""
+    binds, the gains end inside their bounds (set by that limit and the damping
+    requirement, not by the bounds), the replay agrees, refinement reaches its tolerance,
+    and the closed loop keeps its damping."""
     out = tmp_path / name
     assert solve(PROBLEMS / f"{name}.yaml", "-o", out, "-q") == 0
     summary = summary_of(out)
@@ -145,7 +156,8 @@ def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(name, inside, tm
     for gain in inside:
         low, high = bounds[gain]
         assert low + 1e-3 * high < gains[gain] < high * (1 - 1e-3), (gain, gains[gain])
-    assert not any("at its upper bound" in w or "trust region" in w for w in summary["warnings"])
+    flagged = ("at its upper bound", "at its lower bound", "trust region", "refinement stopped")
+    assert not any(flag in w for flag in flagged for w in summary["warnings"])
     modes = summary["verification"]["modes"]
     assert modes["optimal"]["damping"] >= modes["min_damping"]
     totals = summary["objective"]["weighted_total"]
@@ -154,17 +166,17 @@ def test_a_real_mechanism_sets_the_gains_by_its_speed_and_noise(name, inside, tm
 
 @pytest.mark.slow
 def test_a_damping_requirement_moves_the_gains_until_the_loop_meets_it(tmp_path):
-    """min_damping 0.2 on the mechanism's design (its optimum has 0.143): the rounds add
+    """min_damping 0.2 on Fig. 5's design (its optimum with 0.1 has 0.111): the rounds add
     linear conditions on the gains until the least damped mode meets it, in the replay
-    too; the objective cannot beat the design without the requirement (0.3215; measured
-    0.3221, two conditions, 89 IPOPT iterations)."""
+    too; the objective cannot beat the design with 0.1 (0.2943; measured 0.2983, three
+    conditions, 92 IPOPT iterations, least damping 0.212)."""
     out = tmp_path / "damped"
     arguments = ["-o", out, "-q", "--set=optimize.constraints.min_damping=0.2"]
-    assert solve(PROBLEMS / "retrieve_e005_mechanism.yaml", *arguments) == 0
+    assert solve(PROBLEMS / "retrieve_e005.yaml", *arguments) == 0
     summary = summary_of(out)
     assert summary["status"] == "optimal", summary["message"]
     assert summary["verification"]["modes"]["optimal"]["damping"] >= 0.2
-    assert 0.3215 * (1 - 1e-3) < summary["objective"]["weighted_total"]["optimal"] < 1.0
+    assert 0.2943 * (1 - 1e-3) < summary["objective"]["weighted_total"]["optimal"] < 1.0
     assert summary["verification"]["constraints_hold"]
 
 
@@ -227,7 +239,7 @@ def test_a_failed_refinement_check_keeps_the_round_and_says_why(tmp_path, monkey
     monkeypatch.setattr(driver, "interval_error_components", failing)
     out = tmp_path / "out"
     settings = ["--set", "optimize.mesh.intervals=40", "--set", "optimize.refine.rounds=2"]
-    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *settings)
+    code = solve(IDEAL_FIG5, "-o", out, "-q", *settings)
     assert code == 0
     summary = summary_of(out)
     assert summary["status"] == "optimal"
@@ -281,7 +293,7 @@ def test_an_ipopt_failure_is_retried_once_with_the_other_regularisation(tmp_path
     # flipped) runs once, also fails, and the report says what was tried and counts both.
     out = tmp_path / "out"
     sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0", "optimize.solver.max_iter=3"]
-    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    code = solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={s}" for s in sets])
     assert code == 1
     summary = summary_of(out)
     (record,) = summary["ipopt"]["rounds"]
@@ -298,7 +310,7 @@ def test_an_ipopt_failure_is_retried_once_with_the_other_regularisation(tmp_path
 def test_the_fallback_settings_flip_the_regularisation():
     from tssopt.optimal.nlp import fallback_settings, ipopt_options
 
-    settings = load_problem(PROBLEMS / "retrieve_e005.yaml").optimize
+    settings = load_problem(IDEAL_FIG5).optimize
     assert ipopt_options(settings, False)[0]["ipopt.perturb_always_cd"] == "yes"
     changed, description = fallback_settings(settings)
     assert ipopt_options(changed, False)[0]["ipopt.perturb_always_cd"] == "no"
@@ -345,7 +357,7 @@ def test_a_failed_refinement_round_keeps_the_round_before_it(tmp_path, monkeypat
     monkeypatch.setattr(driver, "solve_collocation", second_round_starved)
     out = tmp_path / "out"
     sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=1"]
-    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    code = solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={s}" for s in sets])
     summary = summary_of(out)
     first, second = summary["ipopt"]["rounds"]
     assert first["status"] == "Solve_Succeeded" and first["intervals"] == 40
@@ -367,8 +379,8 @@ def test_the_place_of_the_largest_error_names_the_oscillation_and_what_damps_it(
     words = error_place_words({**where, "unresolved": [{**axial, "components": ["dl_1", "l_1"]}]})
     assert "an oscillation at 460.7 rad per rad of θ (undamped, mostly dl_1 and l_1)" in words
     assert "runs 5.5x faster than the interval resolves" in words
-    assert "control.tension.mu_l" in words and "Fig. 5 (retrieve_e005.yaml, μl = 10)" in words
-    assert "Fig. 4 (retrieve3.yaml, μl = 30)" in words
+    assert "control.tension.mu_l" in words
+    assert "Fig. 5 and Fig. 4 (retrieve_e005.yaml, retrieve3.yaml: μl = 60)" in words
     looped = error_place_words({**where, "unresolved": [{**axial, "components": ["dl_1"]}]}, 10.0)
     assert "the reel's tension loop (control.tension.mu_l = 10) damps" in looped
     assert "Fig. 5" not in looped
@@ -397,7 +409,7 @@ def _coarse_fig5_replayed_below_the_floor(monkeypatch, shortfall, times):
 
     monkeypatch.setattr(driver, "_replay", replay)
     sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
-    return driver.optimize(load_problem(PROBLEMS / "retrieve_e005.yaml", sets)), replayed
+    return driver.optimize(load_problem(IDEAL_FIG5, sets)), replayed
 
 
 def test_a_replay_below_the_taut_floor_raises_the_collocation_floor_on_the_same_mesh(

@@ -27,6 +27,8 @@ from tssopt.sweep.runner import _finished
 from tssopt.sweep.spec import Metric, metric_value
 
 PROBLEMS = Path(__file__).parent.parent / "problems"
+# Fig. 5 with the ideal mechanism: a fast, well-known design for tests of the machinery.
+IDEAL_FIG5 = Path(__file__).parent / "problems" / "retrieve_e005_ideal.yaml"
 FIG5 = PROBLEMS / "fig5.yaml"
 SHORT = ["simulate.orbits=0.05", "simulate.samples_per_orbit=400"]
 
@@ -249,14 +251,14 @@ def test_grid_sweep_on_two_workers_equals_the_single_runs(tmp_path, capsys):
 
 
 def test_monte_carlo_replay_of_a_solved_design(tmp_path):
-    coarse = yaml.safe_load((PROBLEMS / "retrieve_e005.yaml").read_text())
+    coarse = yaml.safe_load((IDEAL_FIG5).read_text())
     coarse["optimize"]["mesh"]["intervals"] = 40
     coarse["optimize"]["refine"]["rounds"] = 1
     design_file = tmp_path / "design.yaml"
     design_file.write_text(yaml.safe_dump(coarse))
     path = write_sweep(
         tmp_path,
-        base=str(PROBLEMS / "retrieve_e005.yaml"),
+        base=str(IDEAL_FIG5),
         command="replay",
         set=["simulate.orbits=0.12", "simulate.samples_per_orbit=400"],
         designs={"optimum": {"solve": str(design_file)}, "sine": "baseline"},

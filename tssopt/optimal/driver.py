@@ -647,10 +647,11 @@ def error_place_words(where: dict, mu_l: float = 0.0) -> str:
             "window's end)"
         )
         if any(name.lstrip("d").startswith("l_") for m in modes[:2] for name in m["components"]):
-            # Measured with nu_l = 0.002: Fig. 5's refinement went from 2.7e-4 to 8.0e-5 (its
-            # 1e-4 tolerance) with mu_l = 10, to the same objective; Fig. 4's (with its
-            # mechanism, 6 rounds) ended at 3.5e-4 with mu_l = 10 and 8.1e-5 with mu_l = 30
-            # (docs/optimize.md, "Known limits"). A fact, not a cure.
+            # Measured with nu_l = 0.002: the ideal mechanism's Fig. 5 went from 2.7e-4 to
+            # 8.0e-5 (its 1e-4 tolerance) with mu_l = 10, to the same objective; with the
+            # 1 s lagged mechanism Fig. 5 stopped at 1.7e-3 with mu_l = 10 and reached
+            # 9.9e-5 with 60, Fig. 4 1.7e-4 with 30 and 9.9e-5 with 60 (docs/optimize.md,
+            # "Known limits"). A fact, not a cure.
             if mu_l > 0:
                 words += (
                     f"; the reel's tension loop (control.tension.mu_l = {mu_l:g}) damps a "
@@ -661,8 +662,8 @@ def error_place_words(where: dict, mu_l: float = 0.0) -> str:
                 words += (
                     "; a tether's axial vibration is damped by the reel's tension loop, "
                     "control.tension.mu_l (ζ = μl / (2 m_red ω)), with which refinement "
-                    "reached its tolerance on Fig. 5 (retrieve_e005.yaml, μl = 10) and on "
-                    "Fig. 4 (retrieve3.yaml, μl = 30)"
+                    "reached its tolerance on Fig. 5 and Fig. 4 (retrieve_e005.yaml, "
+                    "retrieve3.yaml: μl = 60)"
                 )
     return words
 

@@ -190,11 +190,13 @@ _MULTIPLIER_START_OPTIONS = {
     "ipopt.warm_start_slack_bound_push": 1e-6,
 }
 # With a lagged mechanism (and its gains' trust region) also the monotone barrier.
-# Measured on retrieve_e005_mechanism.yaml: with the adaptive strategy the third round's
-# barrier rose from 1e-6 to 3e-2 in two iterations and the round was lost after 150 (and
-# 150 more in the fallback); monotone rounds took 15-26. For the ideal mechanism's
-# designs monotone is worse: retrieve3's warm rounds 15-27 -> 78-138 iterations,
-# deploy_min_time's 18-23 -> 51-100, retrieve_e005's 6-8 -> 11-13.
+# Measured on Fig. 5 with its 1 s mechanism (then retrieve_e005_mechanism.yaml, μl 10,
+# the derivative floors): with the adaptive strategy the third round's barrier rose from
+# 1e-6 to 3e-2 in two iterations and the round was lost after 150 (and 150 more in the
+# fallback); monotone rounds took 15-26. For designs with the ideal mechanism (as Fig. 4,
+# Fig. 5 and the minimum-time deployment then were) monotone is worse: Fig. 4's warm
+# rounds 15-27 -> 78-138 iterations, the minimum time's 18-23 -> 51-100, Fig. 5's 6-8 ->
+# 11-13.
 _LAGGED_WARM_START_OPTIONS = {"ipopt.mu_strategy": "monotone"}
 
 

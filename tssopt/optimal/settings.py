@@ -20,6 +20,7 @@ from tssopt.schema import OptimizeSpec, ProblemError
 
 __all__ = [
     "ANGLES",
+    "DAMPED_FLOOR_GAINS",
     "DEFAULT_GAIN_BOUNDS",
     "GAINS",
     "GUESSES",
@@ -28,6 +29,7 @@ __all__ = [
     "TENSION_GAINS",
     "OcpSettings",
     "OptimizationError",
+    "default_gain_bounds",
     "settings_from_spec",
 ]
 
@@ -49,6 +51,36 @@ DEFAULT_GAIN_BOUNDS = {
     "mu_l": (0.0, 100.0),
     "nu_l": (0.0, 100.0),
 }
+DAMPED_FLOOR_GAINS = ("mu_alpha", "mu_phi")
+"""The derivative gains whose default floor a stated ``min_damping`` replaces."""
+
+
+def default_gain_bounds(min_damping: float | None) -> dict[str, tuple[float, float]]:
+    """The gain bounds a file that states none gets.
+
+    The derivative gains' floors (μα 0.05, μφ 0.01) stand for a damping requirement the
+    file did not state: without them an optimum can lean on the numerical damping of
+    Radau collocation. A file that states ``min_damping`` imposes that requirement itself
+    (on the least damped pitch or roll mode, :mod:`tssopt.optimal.modes`), so its floors
+    are 0 and the requirement, not a default, sets how little rate feedback the design
+    keeps. Measured on Fig. 5 with its 1 s mechanism and sensor noise: with the floor μα
+    ends on it (0.05, warned); without it at 0.015, where the least damped mode meets
+    min_damping + 0.01.
+
+    Parameters
+    ----------
+    min_damping : float or None
+        ``optimize.constraints.min_damping`` (0 or None: no requirement stated).
+
+    Returns
+    -------
+    dict
+        ``{gain: (low, high)}`` for every gain of eq. (17); ``optimize.gains`` overrides it.
+    """
+    bounds = dict(DEFAULT_GAIN_BOUNDS)
+    if min_damping:
+        bounds.update({name: (0.0, bounds[name][1]) for name in DAMPED_FLOOR_GAINS})
+    return bounds
 
 
 class OptimizationError(ValueError):
@@ -312,7 +344,7 @@ def settings_from_spec(
     def end(value):
         return None if value == "free" else value
 
-    gain_bounds = dict(DEFAULT_GAIN_BOUNDS)
+    gain_bounds = default_gain_bounds(constraints.min_damping)
     gain_bounds.update({name: tuple(bounds) for name, bounds in spec.gains.items()})
     free = set(spec.free)
     problems = []
