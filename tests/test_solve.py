@@ -105,10 +105,12 @@ def test_bundled_design_beats_the_sine_law_in_re_simulation(name, tmp_path):
     assert summary["verification"]["constraints_hold"]
     assert summary["verification"]["max_state_difference"] < 0.1
     if name == "deploy_profile":
-        # Stage 2: the baseline already has stage 1's optimal gains.
+        # The profile alone: the baseline already has deploy.yaml's designed gains.
         assert totals["optimal"] < 0.95 * totals["baseline"]
     else:
-        assert totals["optimal"] < totals["baseline"] / 3, totals
+        # Profile and gains through a lagged mechanism with noisy sensors (measured: 0.294
+        # Fig. 5, 0.422 Fig. 4, 0.185 Fig. 3; 0.063 and 0.044 with the ideal mechanism).
+        assert totals["optimal"] < 0.5 * totals["baseline"], totals
     if name == "deploy_profile":
         # Fig. 3's steady state (the last half orbit) with deploy.yaml's mechanism and
         # gains: the profile keeps the pitch and roll the objective weights below the sine
@@ -190,6 +192,10 @@ def test_minimum_time_deployment_is_shorter_than_the_papers(tmp_path):
     assert summary["duration_orbits"]["optimal"] < 0.5 * 0.25
     rate = read_csv(out / "profile.csv")["dl0_1"]
     assert max(abs(rate)) <= 5000.0 * (1 + 1e-6)
+    # The 11 kW brake binds (at the start, where the tension is largest) in the replay.
+    power = summary["actuators"]["reel_power"]
+    assert 0.99 * power["limit"] < power["resimulated"] <= power["limit"] * (1 + 1e-4)
+    assert summary["verification"]["constraints"]["reel_power"]["holds"]
 
 
 @pytest.mark.slow
