@@ -35,8 +35,10 @@ optimize:                     # tssopt solve (docs/optimize.md)
     spin_margin: 0.1
     # The reel: |l0'| <= 5000 per rad (24.6 m/s at Table 1's scales), and a brake sized
     # for the paper's sine law, which starts at 10.5 kW (1183 N at 8.9 m/s), with 5 %
-    # margin. Either deployment takes 0.61 MJ out through it (∫|T l0'| dt, measured);
-    # without the power limit the fastest profile brakes at up to 29 kW (0.0713 orbit).
+    # margin. Either deployment takes 0.61 MJ out through it (∫|T l0'| dt, measured).
+    # The paper's gains with an ideal mechanism and no power limit braked at up to 29 kW
+    # (0.0713 orbit); a 33 kW limit here no longer binds (19.5 kW used, 0.0825 orbit:
+    # the objective's effort term takes some of the time back; sweeps/min_time_reel.yaml).
     max_rate: 5000.0
     max_reel_power_W: 11000.0
     # deploy.yaml's mechanism and tether: a voice-coil stage at the tip of each 9 m arm

@@ -29,9 +29,10 @@ control:
   # The reel's tension loop, stated, not designed: Q_l = -mu_l (l' - l0') - nu_l (l - l0 -
   # d), 1.6 N per m/s at Table 1's scales. It damps the two tethers' axial vibration that
   # the retrieval excites (775 and 448 rad per rad; zeta 0.12 and 0.07 with mu_l = 60).
-  # Measured with the mechanism below: refinement ends at 1.7e-4 with mu_l = 30 (159 IPOPT
-  # iterations, its tolerance 1e-4 not reached: the ringing after the reel stops) and at
-  # 9.9e-5 with mu_l = 60 (145), to the same gains within 1 %.
+  # Measured with the mechanism below (and monotone warm rounds, since replaced): refinement
+  # ended at 1.7e-4 with mu_l = 30 (159 IPOPT iterations, its tolerance 1e-4 not reached:
+  # the ringing after the reel stops) and at 9.9e-5 with mu_l = 60 (145; 106 now), to the
+  # same gains within 1 %.
   tension: {mu_l: 60.0, nu_l: 0.002}
 simulate: {orbits: 0.5, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)

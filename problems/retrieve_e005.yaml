@@ -29,7 +29,7 @@ control:
   # axial vibration that the retrieval excites (583 rad per rad near the end; zeta 0.015
   # with mu_l = 10, 0.09 with 60). Measured with the mechanism below: after 4 rounds
   # refinement stopped at 1.7e-3 with mu_l = 10 and 4.0e-4 with 30; with 60 it reaches
-  # its 1e-4 tolerance in 6 (9.9e-5, 83 IPOPT iterations), to the same gains within 1 %.
+  # its 1e-4 tolerance in 6 (9.9e-5, 53 IPOPT iterations), to the same gains within 1 %.
   tension: {mu_l: 60.0, nu_l: 0.002}
 simulate: {orbits: 0.5, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)

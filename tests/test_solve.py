@@ -171,7 +171,7 @@ def test_a_damping_requirement_moves_the_gains_until_the_loop_meets_it(tmp_path)
     """min_damping 0.2 on Fig. 5's design (its optimum with 0.1 has 0.111): the rounds add
     linear conditions on the gains until the least damped mode meets it, in the replay
     too; the objective cannot beat the design with 0.1 (0.2943; measured 0.2983, three
-    conditions, 92 IPOPT iterations, least damping 0.212)."""
+    conditions, least damping 0.212, 92 IPOPT iterations with monotone warm rounds)."""
     out = tmp_path / "damped"
     arguments = ["-o", out, "-q", "--set=optimize.constraints.min_damping=0.2"]
     assert solve(PROBLEMS / "retrieve_e005.yaml", *arguments) == 0

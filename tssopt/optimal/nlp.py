@@ -189,15 +189,14 @@ _MULTIPLIER_START_OPTIONS = {
     "ipopt.warm_start_mult_bound_push": 1e-6,
     "ipopt.warm_start_slack_bound_push": 1e-6,
 }
-# With a lagged mechanism (and its gains' trust region) also the monotone barrier.
-# Measured on Fig. 5 with its 1 s mechanism (then retrieve_e005_mechanism.yaml, μl 10,
-# the derivative floors): with the adaptive strategy the third round's barrier rose from
-# 1e-6 to 3e-2 in two iterations and the round was lost after 150 (and 150 more in the
-# fallback); monotone rounds took 15-26. For designs with the ideal mechanism (as Fig. 4,
-# Fig. 5 and the minimum-time deployment then were) monotone is worse: Fig. 4's warm
-# rounds 15-27 -> 78-138 iterations, the minimum time's 18-23 -> 51-100, Fig. 5's 6-8 ->
-# 11-13.
-_LAGGED_WARM_START_OPTIONS = {"ipopt.mu_strategy": "monotone"}
+# Warm rounds keep IPOPT's adaptive barrier with a lagged mechanism too. They used the
+# monotone one (measured on Fig. 5 with its 1 s mechanism, then retrieve_e005_mechanism
+# .yaml: the adaptive strategy's barrier rose from 1e-6 to 3e-2 in two iterations and lost
+# round 3 after 150). Since the barrier is judged by the KKT error (ipopt_options) the
+# adaptive one is the better again, measured on the lagged bundled designs (all rounds,
+# the same gains, meshes and interval errors): Fig. 5 53 IPOPT iterations against 83,
+# Fig. 4 106 against 145, deploy_profile 39 against 45, deploy_min_time 193 against 197,
+# deploy 133 against 132.
 
 
 # IPOPT iterations of one attempt (unless optimize.solver sets max_iter). The bundled
@@ -269,7 +268,6 @@ def solve_collocation(
     options, warnings = ipopt_options(settings, verbose)
     starts = {"x0": transcription.w0}
     if warm_start:
-        lagged = _LAGGED_WARM_START_OPTIONS if manoeuvre.mechanism_size else {}
         multipliers = guess.get("multipliers")
         if multipliers is not None:
             starts["lam_g0"], starts["lam_x0"] = multipliers_on(
@@ -277,7 +275,7 @@ def solve_collocation(
             )
         dual = _MULTIPLIER_START_OPTIONS if multipliers is not None else {}
         chosen = {ipopt_option(key, value)[0] for key, value in settings.ipopt.items()}
-        for key, value in {**_WARM_START_OPTIONS, **lagged, **dual}.items():
+        for key, value in {**_WARM_START_OPTIONS, **dual}.items():
             if key not in chosen:  # what the user set stays
                 options[key] = value
     nlp = {"x": transcription.w, "f": transcription.f, "g": transcription.g}
