@@ -193,7 +193,7 @@ _MULTIPLIER_START_OPTIONS = {
 # monotone one (measured on Fig. 5 with its 1 s mechanism, then retrieve_e005_mechanism
 # .yaml: the adaptive strategy's barrier rose from 1e-6 to 3e-2 in two iterations and lost
 # round 3 after 150). Since the barrier is judged by the KKT error (ipopt_options) the
-# adaptive one is the better again, measured on the lagged bundled designs (all rounds,
+# adaptive one is the better one again, measured on the lagged bundled designs (all rounds,
 # the same gains, meshes and interval errors): Fig. 5 53 IPOPT iterations against 83,
 # Fig. 4 106 against 145, deploy_profile 39 against 45, deploy_min_time 193 against 197,
 # deploy 133 against 132.
