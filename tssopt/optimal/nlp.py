@@ -200,8 +200,8 @@ _MULTIPLIER_START_OPTIONS = {
 
 
 # IPOPT iterations of one attempt (unless optimize.solver sets max_iter). The bundled
-# designs' largest first round takes 262 (deploy_min_time's), a warm-started refinement
-# round at most 28 (deploy's third); the rounds the fallback rescued had wandered for
+# designs' largest first round takes 179 (deploy_min_time's), a warm-started refinement
+# round at most 35 (deploy's fourth); the rounds the fallback rescued had wandered for
 # hundreds of slow iterations, and were then solved in 83 and 118. A refinement round
 # that needs more than 150 is lost: the round before it is kept.
 ATTEMPT_ITERATIONS = 400
