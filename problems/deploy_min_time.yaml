@@ -24,7 +24,7 @@ tethers:
 control:
   # deploy.yaml's designed gains and its 0.1 s voice-coil stage, fixed here (as in
   # deploy_profile.yaml): the fastest deployment that controller and mechanism allow.
-  offset: {mu_alpha: 0.006791, nu_alpha: 4.665776, mu_phi: 0.002618, nu_phi: 0.090247, time_constant_s: 0.1}
+  offset: {mu_alpha: 0.006791, nu_alpha: 4.665776, mu_phi: 0.002617, nu_phi: 0.090247, time_constant_s: 0.1}
   tension: {mu_l: 10.0, nu_l: 0.002}
 simulate: {orbits: 1.0, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)

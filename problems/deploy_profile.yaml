@@ -25,7 +25,7 @@ control:
   # The gains deploy.yaml designs with the profile for its mechanism (below), fixed here:
   # this file asks what the deployment profile alone adds to that controller (the baseline
   # is the sine law with the same gains). The reel's tension loop as in deploy.yaml.
-  offset: {mu_alpha: 0.006791, nu_alpha: 4.665776, mu_phi: 0.002618, nu_phi: 0.090247, time_constant_s: 0.1}
+  offset: {mu_alpha: 0.006791, nu_alpha: 4.665776, mu_phi: 0.002617, nu_phi: 0.090247, time_constant_s: 0.1}
   tension: {mu_l: 10.0, nu_l: 0.002}
 simulate: {orbits: 1.0, samples_per_orbit: 2000, rtol: 1.0e-8, atol: 1.0e-10}
 optimize:                     # tssopt solve (docs/optimize.md)

@@ -54,6 +54,22 @@ def test_coarse_fig5_numbers_are_unchanged():
     _check("retrieve_e005_coarse")
 
 
+@pytest.mark.parametrize("name", ["deploy_profile", "deploy_min_time"])
+def test_files_that_fly_deploys_gains_state_its_recorded_design(name):
+    """deploy_profile.yaml and deploy_min_time.yaml copy deploy.yaml's designed gains
+    (4 significant digits at least): a change of that design must be carried over."""
+    from golden_results import PROBLEMS
+
+    from tssopt.control import OFFSET_GAINS
+    from tssopt.inputs import control_gains
+    from tssopt.problem import load_problem
+
+    designed = RECORDED["deploy"]["gains"]
+    stated = control_gains(load_problem(PROBLEMS / f"{name}.yaml").inputs)
+    for gain in (*OFFSET_GAINS, "mu_l", "nu_l"):
+        assert float(f"{stated[gain]:.4g}") == float(f"{designed[gain]:.4g}"), gain
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [name for name in DESIGNS if not name.endswith("_coarse")])
 def test_bundled_design_numbers_are_unchanged(name):

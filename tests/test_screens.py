@@ -12,6 +12,7 @@ from tssopt.control import OFFSET_GAINS
 from tssopt.optimal.manoeuvre import manoeuvre_of
 from tssopt.optimal.modes import mode_at
 from tssopt.optimal.screens import minimum_reel_time, start_damping_screen
+from tssopt.optimal.settings import DAMPED_FLOOR_GAINS, DEFAULT_GAIN_BOUNDS
 from tssopt.problem import load_problem
 from tssopt.simulate import simulate
 
@@ -105,7 +106,11 @@ def _fig3_with_a_mechanism(time_constant_s: float, gains: str = "{}"):
     )
 
 
-OLD_FLOORS = "{mu_alpha: [0.05, 2.0], mu_phi: [0.01, 0.5]}"
+OLD_FLOORS = (
+    "{"
+    + ", ".join(f"{name}: {list(DEFAULT_GAIN_BOUNDS[name])}" for name in DAMPED_FLOOR_GAINS)
+    + "}"
+)
 """The derivative gains' default floors for a file that states no min_damping."""
 
 

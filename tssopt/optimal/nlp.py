@@ -200,7 +200,7 @@ _MULTIPLIER_START_OPTIONS = {
 
 
 # IPOPT iterations of one attempt (unless optimize.solver sets max_iter). The bundled
-# designs' largest first round takes 179 (deploy_min_time's), a warm-started refinement
+# designs' largest first round takes 198 (deploy_min_time's), a warm-started refinement
 # round at most 35 (deploy's fourth); the rounds the fallback rescued had wandered for
 # hundreds of slow iterations, and were then solved in 83 and 118. A refinement round
 # that needs more than 150 is lost: the round before it is kept.
