@@ -44,3 +44,52 @@ def test_accelerations_equal_kanes_method(eccentricity, taut):
         nu = (1 + eccentricity * np.cos(theta)) ** 2 / (1 - eccentricity**2) ** 1.5
         mass_matrix = np.asarray(model.mass_matrix(theta, x, u, system.vector()))
         np.testing.assert_allclose(mass_matrix, nu * kane_mass_matrix, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("eccentricity", [0.0, 0.3])
+def test_residual_vanishes_at_kanes_accelerations(eccentricity):
+    """The implicit residual (IDAS, collocation) is Lagrange's equations, not a copy of M, F."""
+    rng = np.random.default_rng(31 + int(10 * eccentricity))
+    for taut in (True, False):
+        system, model, theta, x, u = random_case(rng, eccentricity, taut)
+        reference, _ = two_body_accelerations(theta, x, u, system)
+        p = system.vector()
+        residual = np.asarray(model.residual(theta, x, u, p, reference)).ravel()
+        forcing = np.asarray(model.forcing(theta, x, u, p)).ravel()
+        # Round-off of the largest generalised force (measured 2e-16 to 5e-15).
+        assert np.max(np.abs(residual)) < 1e-12 * np.max(np.abs(forcing))
+
+
+@pytest.mark.parametrize("n_bodies", [2, 3, 4, 6])
+def test_residual_is_mass_matrix_times_accelerations_minus_forcing(n_bodies):
+    """The residual's directional derivative of the momenta equals M q'' - F (any q'')."""
+    rng = np.random.default_rng(n_bodies)
+    model = build_model(n_bodies)
+    layout = model.layout
+    system = SystemParameters(
+        masses=rng.uniform(0.5, 2.0, n_bodies),
+        inertias=[rng.uniform(0.8, 1.2, 3) for _ in range(n_bodies)],
+        stiffness=rng.uniform(1e3, 1e5, n_bodies - 1),
+        attachments=rng.uniform(-1.0, 1.0, (n_bodies - 1, 2, 3)),
+        eccentricity=0.2,
+    )
+    p = system.vector()
+    for _ in range(3):
+        x = np.concatenate(
+            (
+                rng.uniform(-1.0, 1.0, layout.n_coordinates),
+                rng.uniform(-2.0, 2.0, layout.n_coordinates),
+            )
+        )
+        u = rng.uniform(-1.0, 1.0, layout.n_inputs)
+        for j in range(layout.n_tethers):
+            x[layout.length(j)] = rng.uniform(20.0, 40.0)
+            u[layout.input_index(j, "l0")] = 0.97 * x[layout.length(j)]
+        theta = rng.uniform(0, 2 * np.pi)
+        ddq = rng.uniform(-3.0, 3.0, layout.n_coordinates)
+        mass_matrix = np.asarray(model.mass_matrix(theta, x, u, p))
+        forcing = np.asarray(model.forcing(theta, x, u, p)).ravel()
+        expected = mass_matrix @ ddq - forcing
+        residual = np.asarray(model.residual(theta, x, u, p, ddq)).ravel()
+        scale = np.max(np.abs(mass_matrix)) * np.max(np.abs(ddq)) + np.max(np.abs(forcing))
+        assert np.max(np.abs(residual - expected)) < 1e-12 * scale

@@ -384,10 +384,20 @@ def _build(n_bodies: int) -> TetherArrayModel:
 
     mass_matrix_function = function("mass_matrix", [mass_matrix], ["M"])
     forcing_function = function("forcing", [forcing], ["F"])
+    # The residual M q'' - F = d/dθ(∂L/∂q') - ∂L/∂q - Q/ν, with the θ-derivative of the
+    # momenta as two forward directional derivatives, along q'' (= M q'') and along
+    # (q', 1) in (q, θ), instead of forming M and multiplying: the same equations in
+    # fewer operations. Measured on the collocation's point Hessian of Fig. 4's retrieval,
+    # profile free, 3 and 6 satellites (instructions, gcc -O1 time): 73k, 4.8 s -> 66k,
+    # 4.3 s; 447k, 64.2 s -> 345k, 42.0 s. One derivative along (q', q'', 1) has fewer
+    # still (63k; 320k, 37.3 s), but gcc's register allocation took 16.8 s on the three.
+    total_momentum_rate = ca.jtimes(momenta, dq, ddq) + ca.jtimes(
+        momenta, ca.vertcat(q, theta), ca.vertcat(dq, 1)
+    )
     residual_function = ca.Function(
         "residual",
         [theta, x, u, p, ddq],
-        [ca.mtimes(mass_matrix, ddq) - forcing],
+        [total_momentum_rate - ca.gradient(lagrangian, q) - generalised_force / nu],
         [*names, "ddq"],
         ["residual"],
     )
