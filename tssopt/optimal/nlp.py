@@ -136,8 +136,7 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
         # the stiff feedback modes make the KKT matrix nearly singular.
         "ipopt.perturb_always_cd": "yes",
         # Measured on Fig. 5 (benchmarks/): our own variable and constraint scaling makes
-        # IPOPT's gradient-based scaling counterproductive, and MUMPS with the AMF
-        # ordering (2) factors this KKT structure 2.8x faster than its automatic choice.
+        # IPOPT's gradient-based scaling counterproductive (MUMPS's options: below).
         "ipopt.nlp_scaling_method": "none",
         # IPOPT's least-squares estimate of the first multipliers costs one more KKT
         # factorisation per round, and on Fig. 5 it was discarded anyway (max |y_c| 2.4e3,
@@ -164,9 +163,15 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
     options["ipopt.linear_solver"] = linear_solver
     if linear_solver == "mumps":
         # Measured (benchmarks/): MUMPS's own scaling costs 8-11x the factorisation time
-        # here; with it off and AMF ordering the KKT solves are no longer the bottleneck.
+        # on the ideal mechanism's Fig. 5; on the lagged Fig. 4 it is cheaper but MUMPS's
+        # inertia then needs a Hessian shift to the end of a round (CHANGELOG). The
+        # quasi-dense AMD ordering (6) against AMF (2), which had been measured 2.8x
+        # faster than the automatic choice: IPOPT time of the bundled designs, one run
+        # each, 7.7 s against 9.7 s (Fig. 5, 53 against 51 iterations), 48.6 against 55.7
+        # (Fig. 4, 101 against 91), 20.8 against 35.4 (Fig. 3, 93 against 116); METIS (5)
+        # took Fig. 4 63.1 s for 102.
         options["ipopt.mumps_scaling"] = 0
-        options["ipopt.mumps_pivot_order"] = 2
+        options["ipopt.mumps_pivot_order"] = 6
     for key, value in requested.items():
         name, value = ipopt_option(key, value)
         options[name] = value
