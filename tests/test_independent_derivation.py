@@ -1,5 +1,6 @@
 """The CasADi Lagrangian model against Kane's method in sympy (tests/kane_reference.py)."""
 
+import casadi as ca
 import numpy as np
 import pytest
 from kane_reference import two_body_accelerations
@@ -60,10 +61,8 @@ def test_residual_vanishes_at_kanes_accelerations(eccentricity):
         assert np.max(np.abs(residual)) < 1e-12 * np.max(np.abs(forcing))
 
 
-@pytest.mark.parametrize("n_bodies", [2, 3, 4, 6])
-def test_residual_is_mass_matrix_times_accelerations_minus_forcing(n_bodies):
-    """The residual's directional derivative of the momenta equals M q'' - F (any q'')."""
-    rng = np.random.default_rng(n_bodies)
+def random_line(rng, n_bodies):
+    """A random taut state of an n-satellite line: (model, θ, x, u, p)."""
     model = build_model(n_bodies)
     layout = model.layout
     system = SystemParameters(
@@ -73,23 +72,67 @@ def test_residual_is_mass_matrix_times_accelerations_minus_forcing(n_bodies):
         attachments=rng.uniform(-1.0, 1.0, (n_bodies - 1, 2, 3)),
         eccentricity=0.2,
     )
-    p = system.vector()
-    for _ in range(3):
-        x = np.concatenate(
-            (
-                rng.uniform(-1.0, 1.0, layout.n_coordinates),
-                rng.uniform(-2.0, 2.0, layout.n_coordinates),
-            )
+    x = np.concatenate(
+        (
+            rng.uniform(-1.0, 1.0, layout.n_coordinates),
+            rng.uniform(-2.0, 2.0, layout.n_coordinates),
         )
-        u = rng.uniform(-1.0, 1.0, layout.n_inputs)
-        for j in range(layout.n_tethers):
-            x[layout.length(j)] = rng.uniform(20.0, 40.0)
-            u[layout.input_index(j, "l0")] = 0.97 * x[layout.length(j)]
-        theta = rng.uniform(0, 2 * np.pi)
-        ddq = rng.uniform(-3.0, 3.0, layout.n_coordinates)
+    )
+    u = rng.uniform(-1.0, 1.0, layout.n_inputs)
+    for j in range(layout.n_tethers):
+        x[layout.length(j)] = rng.uniform(20.0, 40.0)
+        u[layout.input_index(j, "l0")] = 0.97 * x[layout.length(j)]
+    theta = rng.uniform(0, 2 * np.pi)
+    return model, theta, x, u, system.vector()
+
+
+@pytest.mark.parametrize("n_bodies", [2, 3, 4, 6])
+def test_residual_is_mass_matrix_times_accelerations_minus_forcing(n_bodies):
+    """The residual's directional derivative of the momenta equals M q'' - F (any q'')."""
+    rng = np.random.default_rng(n_bodies)
+    for _ in range(3):
+        model, theta, x, u, p = random_line(rng, n_bodies)
+        ddq = rng.uniform(-3.0, 3.0, model.layout.n_coordinates)
         mass_matrix = np.asarray(model.mass_matrix(theta, x, u, p))
         forcing = np.asarray(model.forcing(theta, x, u, p)).ravel()
         expected = mass_matrix @ ddq - forcing
         residual = np.asarray(model.residual(theta, x, u, p, ddq)).ravel()
         scale = np.max(np.abs(mass_matrix)) * np.max(np.abs(ddq)) + np.max(np.abs(forcing))
         assert np.max(np.abs(residual - expected)) < 1e-12 * scale
+
+
+@pytest.mark.parametrize("n_bodies", [2, 3, 6])
+def test_acceleration_jacobian_is_the_derivative_of_the_solve(n_bodies):
+    """The accelerations' Jacobian (implicit function theorem on the residual, which the
+    integrators use) equals CasADi's own derivative of M⁻¹F through the solve, and
+    central differences."""
+    rng = np.random.default_rng(40 + n_bodies)
+    model, theta, x, u, p = random_line(rng, n_bodies)
+    symbols = [
+        ca.MX.sym(name, size)
+        for name, size in zip("txup", (1, x.size, u.size, p.size), strict=True)
+    ]
+    solve = ca.solve(model.mass_matrix(*symbols), model.forcing(*symbols))
+    point = (theta, x, u, p)
+    for argument in symbols:
+        ours = ca.Function("ours", symbols, [ca.jacobian(model.accelerations(*symbols), argument)])
+        theirs = ca.Function("theirs", symbols, [ca.jacobian(solve, argument)])
+        expected = np.asarray(theirs(*point))
+        scale = np.max(np.abs(expected))
+        # Round-off: measured 2e-16 to 2e-14 of the largest entry.
+        assert np.max(np.abs(np.asarray(ours(*point)) - expected)) < 1e-11 * scale
+    step = 1e-6
+    jacobian = ca.Function(
+        "ours", symbols, [ca.jacobian(model.accelerations(*symbols), symbols[1])]
+    )
+    columns = []
+    for i in range(x.size):
+        shift = np.zeros(x.size)
+        shift[i] = step
+        plus = np.asarray(model.accelerations(theta, x + shift, u, p)).ravel()
+        minus = np.asarray(model.accelerations(theta, x - shift, u, p)).ravel()
+        columns.append((plus - minus) / (2 * step))
+    expected = np.column_stack(columns)
+    # Truncation (h²) and round-off (ε/h) of the differences: measured 3e-9 to 4e-9.
+    error = np.max(np.abs(np.asarray(jacobian(theta, x, u, p)) - expected))
+    assert error < 1e-7 * np.max(np.abs(expected))

@@ -394,29 +394,16 @@ def _build(n_bodies: int) -> TetherArrayModel:
     total_momentum_rate = ca.jtimes(momenta, dq, ddq) + ca.jtimes(
         momenta, ca.vertcat(q, theta), ca.vertcat(dq, 1)
     )
+    residual = total_momentum_rate - ca.gradient(lagrangian, q) - generalised_force / nu
     residual_function = ca.Function(
-        "residual",
-        [theta, x, u, p, ddq],
-        [total_momentum_rate - ca.gradient(lagrangian, q) - generalised_force / nu],
-        [*names, "ddq"],
-        ["residual"],
+        "residual", [theta, x, u, p, ddq], [residual], [*names, "ddq"], ["residual"]
     )
-    symbols = [ca.MX.sym(name, s.shape) for name, s in zip(names, args, strict=True)]
-    solved = ca.solve(mass_matrix_function(*symbols), forcing_function(*symbols), "ldl")
-    accelerations_function = ca.Function("accelerations", symbols, [solved], names, ["ddq"])
-    outputs = function(
-        "outputs",
-        [
-            parts["distance"],
-            parts["strain"],
-            parts["tension"],
-            parts["positions"],
-            chi,
-            parts["angular_momentum"],
-            jacobi,
-            gravity_torque,
-        ],
-        list(OUTPUT_NAMES),
+    residual_jacobian = ca.Function(
+        "residual_jacobian",
+        [theta, x, u, p, ddq],
+        [ca.jacobian(residual, ca.vertcat(*args))],
+        [*names, "ddq"],
+        ["jacobian"],
     )
     return TetherArrayModel(
         n_bodies=n_bodies,
@@ -425,8 +412,60 @@ def _build(n_bodies: int) -> TetherArrayModel:
         mass_matrix=mass_matrix_function,
         forcing=forcing_function,
         residual=residual_function,
-        accelerations=accelerations_function,
-        outputs=outputs,
+        accelerations=_accelerations(
+            mass_matrix_function, forcing_function, residual_jacobian, names
+        ),
+        outputs=function(
+            "outputs",
+            [
+                parts["distance"],
+                parts["strain"],
+                parts["tension"],
+                parts["positions"],
+                chi,
+                parts["angular_momentum"],
+                jacobi,
+                gravity_torque,
+            ],
+            list(OUTPUT_NAMES),
+        ),
+    )
+
+
+def _accelerations(
+    mass_matrix: ca.Function,
+    forcing: ca.Function,
+    residual_jacobian: ca.Function,
+    names: list[str],
+) -> ca.Function:
+    """``(θ, x, u, p) -> q''`` = M⁻¹F by a numeric LDLᵀ solve, with its Jacobian by the
+    implicit function theorem on the residual R = M q'' - F = 0: ∂q''/∂v = -M⁻¹ ∂R/∂v at
+    the solution, v = (θ, x, u, p).
+
+    CasADi's own derivative of the solve differentiates M entry by entry (∂M/∂v q'' in
+    as many directions as v has entries); ∂R/∂v is one compact expression. Measured for
+    six satellites, interpreted: the Jacobian of the ODE in x 20.8 ms -> 3.6 ms.
+    """
+    symbols = [ca.MX.sym(name, mass_matrix.sparsity_in(i)) for i, name in enumerate(names)]
+    matrix = mass_matrix(*symbols)
+    solution = ca.MX.sym("out_ddq", matrix.shape[0])
+    columns = -ca.solve(matrix, ca.densify(residual_jacobian(*symbols, solution)), "ldl")
+    offsets = np.cumsum([0] + [s.numel() for s in symbols]).tolist()
+    jacobian = ca.Function(
+        "jac_accelerations",
+        [*symbols, solution],
+        ca.horzsplit(columns, offsets),
+        [*names, "out_ddq"],
+        [f"jac_ddq_{name}" for name in names],
+    )
+    solved = ca.solve(matrix, forcing(*symbols), "ldl")
+    return ca.Function(
+        "accelerations",
+        symbols,
+        [solved],
+        names,
+        ["ddq"],
+        {"custom_jacobian": jacobian, "jac_penalty": 0},
     )
 
 

@@ -42,12 +42,15 @@ __all__ = [
 
 
 _INTERVAL_INTEGRATORS = BoundedCache(8)
-# Compiling the interval integrator (the model's M⁻¹F and its Jacobian) with gcc -O1 took
-# 12.9 s for two satellites and 27 s for three; for six it ran for over 8 minutes and
-# 7.7 GB before it was stopped. Beyond this many satellites the integrator is interpreted.
-# Measured, tried and reverted: IDAS on the DAE (q'' algebraic) compiles for six in 39 s
-# (-O1), but its check of 50 intervals took 2.9 s against 3.2 s interpreted (CHANGELOG).
-COMPILED_INTERVAL_BODIES = 3
+# Compiling the interval integrator (the model's M⁻¹F and its Jacobian by the implicit
+# function theorem, tssopt.model) with gcc -O1 took 13.0 s for three satellites and
+# 44.9 s (0.87 GB) for six; for eight 186 s (1.9 GB, beside another solve), so beyond
+# six it is interpreted.
+# Six satellites' check of 50 intervals (Fig. 4's retrieval, profile free): 2.1 s
+# compiled, 8.0 s interpreted. Before the Jacobian came from the residual, the
+# derivative of the solve made 53 MB of C for six satellites (gcc ran for 8 minutes and
+# 7.7 GB) and 27 s of compiling for three, and the same check took 43 s interpreted.
+COMPILED_INTERVAL_BODIES = 6
 
 
 def _interval_integrator(n_bodies: int, inputs: Inputs, rtol: float, jit: bool) -> ca.Function:
@@ -78,8 +81,8 @@ def prefetch_interval_integrator(
 ) -> bool:
     """Start compiling the first error check's interval integrator in another process.
 
-    On an empty object cache the integrator's compilation (Fig. 5: about 10 s, three
-    satellites: about 25 s) would wait for the first round's IPOPT; started with the
+    On an empty object cache the integrator's compilation (three satellites: about
+    13 s, six: about 45 s) would wait for the first round's IPOPT; started with the
     solve, it runs on the other core while the baseline, the guess and the collocation
     functions are built and compiled, and the check finds the object in the cache
     (:mod:`tssopt.compiled`). With the cache filled the process only finds it there.
