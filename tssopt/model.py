@@ -445,6 +445,11 @@ def _accelerations(
     CasADi's own derivative of the solve differentiates M entry by entry (∂M/∂v q'' in
     as many directions as v has entries); ∂R/∂v is one compact expression. Measured for
     six satellites, interpreted: the Jacobian of the ODE in x 20.8 ms -> 3.6 ms.
+
+    CasADi (3.8, as pinned) calls ``custom_jacobian`` experimental; CasADi keeps the
+    sparsity of its own derivative (casadi issue 3352), which holds every entry of ours.
+    ``tests/test_independent_derivation.py`` checks it against CasADi's derivative of the
+    solve and central differences, so a CasADi that changes it fails there.
     """
     symbols = [ca.MX.sym(name, mass_matrix.sparsity_in(i)) for i, name in enumerate(names)]
     matrix = mass_matrix(*symbols)
