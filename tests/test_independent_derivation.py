@@ -114,17 +114,18 @@ def test_acceleration_jacobian_is_the_derivative_of_the_solve(n_bodies):
     ]
     solve = ca.solve(model.mass_matrix(*symbols), model.forcing(*symbols))
     point = (theta, x, u, p)
+    ours = {}
     for argument in symbols:
-        ours = ca.Function("ours", symbols, [ca.jacobian(model.accelerations(*symbols), argument)])
+        jacobian = ca.Function(
+            "ours", symbols, [ca.jacobian(model.accelerations(*symbols), argument)]
+        )
         theirs = ca.Function("theirs", symbols, [ca.jacobian(solve, argument)])
+        ours[argument.name()] = np.asarray(jacobian(*point))
         expected = np.asarray(theirs(*point))
         scale = np.max(np.abs(expected))
         # Round-off: measured 2e-16 to 2e-14 of the largest entry.
-        assert np.max(np.abs(np.asarray(ours(*point)) - expected)) < 1e-11 * scale
+        assert np.max(np.abs(ours[argument.name()] - expected)) < 1e-11 * scale
     step = 1e-6
-    jacobian = ca.Function(
-        "ours", symbols, [ca.jacobian(model.accelerations(*symbols), symbols[1])]
-    )
     columns = []
     for i in range(x.size):
         shift = np.zeros(x.size)
@@ -134,5 +135,5 @@ def test_acceleration_jacobian_is_the_derivative_of_the_solve(n_bodies):
         columns.append((plus - minus) / (2 * step))
     expected = np.column_stack(columns)
     # Truncation (h²) and round-off (ε/h) of the differences: measured 3e-9 to 4e-9.
-    error = np.max(np.abs(np.asarray(jacobian(theta, x, u, p)) - expected))
+    error = np.max(np.abs(ours["x"] - expected))
     assert error < 1e-7 * np.max(np.abs(expected))
