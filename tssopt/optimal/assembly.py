@@ -51,9 +51,13 @@ def sparse_matrix(rows, cols, values, shape) -> ca.DM:
 def pattern(nrow: int, ncol: int, rows, cols) -> tuple[ca.Sparsity, np.ndarray]:
     """Sparsity of the (row, col) entries and, for each entry, its nonzero index."""
     rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
-    keys = cols * nrow + rows
-    unique = np.unique(keys)
-    sparsity = ca.Sparsity.triplet(nrow, ncol, (unique % nrow).tolist(), (unique // nrow).tolist())
+    keys = cols * nrow + rows  # column-major order
+    # Sorted and deduplicated by hand: NumPy 2's np.unique hashes, measured 50x slower on
+    # the 4e5 keys of a Fig. 5 Jacobian.
+    ordered = np.sort(keys)
+    unique = ordered[np.concatenate(([True], ordered[1:] != ordered[:-1]))]
+    column_starts = np.searchsorted(unique // nrow, np.arange(ncol + 1))
+    sparsity = ca.Sparsity(nrow, ncol, column_starts.tolist(), (unique % nrow).tolist())
     return sparsity, np.searchsorted(unique, keys)
 
 

@@ -61,6 +61,11 @@ class VariableLayout:
         return self.slices[name][0].start
 
 
+def _joined(blocks: list) -> np.ndarray:
+    """The blocks of entries as one array (an empty one for none)."""
+    return np.concatenate(blocks) if blocks else np.zeros(0)
+
+
 def _variable_layout(blocks: list[tuple[str, tuple]]) -> VariableLayout:
     slices, offset = {}, 0
     for name, shape in blocks:
@@ -364,10 +369,12 @@ class Transcription:
     # -- constraints -------------------------------------------------------------------
     def _add_constraints(self) -> None:
         """g = L w + B o: collocation and continuity, the peak epigraph, path constraints."""
+        # Entries come in blocks of arrays, in row order: (rows, columns, values) of L and
+        # B, and (group, component, place, weight) of every row (PlaceKeys).
         self._L = ([], [], [])
         self._B = ([], [], [])
         self._row = 0
-        self._row_keys = []  # (group, component, place, weight) of every row
+        self._row_keys = ([], [], [], [])
         self._lower, self._upper = [], []
         self._add_collocation()
         self._add_continuity()
@@ -377,87 +384,149 @@ class Transcription:
         self._add_path_constraints()
         self._add_gain_cuts()
         self.n_g = self._row
-        self.row_keys = PlaceKeys.of(self._row_keys)
+        group, component, place, weight = (_joined(keys) for keys in self._row_keys)
+        self.row_keys = PlaceKeys(
+            group=group.astype(object),
+            component=component.astype(np.int64),
+            place=place.astype(float),
+            weight=weight.astype(float),
+        )
+        self._L = tuple(_joined(entries) for entries in self._L)
+        self._B = tuple(_joined(entries) for entries in self._B)
         self.lbg, self.ubg = np.concatenate(self._lower), np.concatenate(self._upper)
         n_w, no, n_c = self.variables.size, self.points.n_outputs, self.points.n_points
         self._L_matrix = sparse_matrix(*self._L, (self.n_g, n_w))
         self._B_matrix = sparse_matrix(*self._B, (self.n_g, no * n_c))
         self.g = ca.mtimes(self._L_matrix, self.w) + ca.mtimes(self._B_matrix, self.o_values)
 
-    def _linear(self, row: int, column: int, value: float) -> None:
-        self._L[0].append(row)
-        self._L[1].append(column)
-        self._L[2].append(value)
+    def _linear(self, rows, columns, values) -> None:
+        """Entries of L (arrays, or scalars for one)."""
+        for entries, part in zip(self._L, (rows, columns, values), strict=True):
+            entries.append(np.atleast_1d(part))
 
-    def _point_term(self, row: int, output: int, value: float) -> None:
-        self._B[0].append(row)
-        self._B[1].append(output)
-        self._B[2].append(value)
+    def _point_term(self, rows, outputs, values) -> None:
+        """Entries of B: row, the output's index in the mapped o, coefficient."""
+        for entries, part in zip(self._B, (rows, outputs, values), strict=True):
+            entries.append(np.atleast_1d(part))
+
+    def _new_rows(self, group, component, place, weight) -> np.ndarray:
+        """Append rows with these keys (arrays of one length, or a group name for all);
+        returns their indices."""
+        count = np.size(component)
+        rows = np.arange(self._row, self._row + count)
+        for keys, part in zip(
+            self._row_keys,
+            (np.full(count, group, dtype=object), component, place, weight),
+            strict=True,
+        ):
+            keys.append(np.broadcast_to(np.asarray(part), (count,)))
+        self._row += count
+        return rows
 
     def _add_collocation(self) -> None:
-        """Σ_m C[m, r] x_m - h · x'(point r) = 0 for the states and the free profile."""
+        """Σ_m C[m, r] x_m - h · x'(point r) = 0 for the states and the free profile.
+
+        Rows are ordered by point, then component; each row's L entries by m.
+        """
         grid, settings, mesh = self.grid, self.settings, self.mesh
-        C, d, index = grid.differentiation, grid.degree, self.variables.index
-        widths = mesh.widths
+        C, d = grid.differentiation, grid.degree
         no, out = self.points.n_outputs, self._nlp_point["offsets"]
         nx, nt = self.manoeuvre.n_states, self.layout.n_tethers
         places, weights = grid.places, grid.quadrature
+        k_all, r_all = np.asarray(grid.interval_of), np.asarray(grid.local_of)
         for block, height in (("Y", nx), ("P", 3 * nt)):
             target = "ydot" if block == "Y" else "pdot"
-            scale = self.nominal[block.lower()]
-            for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
-                if block == "P" and (k >= mesh.end or not settings.free_profile):
-                    continue  # a held or given profile is fixed by bounds
-                for i in range(height):
-                    for m in np.flatnonzero(C[:, r - 1]):
-                        self._linear(self._row, index(block, i, k * (d + 1) + m), C[m, r - 1])
-                    self._point_term(self._row, p * no + out[target] + i, -widths[k])
-                    key = (f"collocation {block}", i, places[k * (d + 1) + r])
-                    self._row_keys.append((*key, weights[r - 1] * scale[i]))
-                    self._row += 1
+            scale = np.asarray(self.nominal[block.lower()])
+            points = np.arange(k_all.size)
+            if block == "P":  # a held or given profile is fixed by bounds
+                points = points[(k_all < mesh.end) & settings.free_profile]
+            k, r = k_all[points], r_all[points]
+            component = np.tile(np.arange(height), points.size)
+            k_row, r_row = np.repeat(k, height), np.repeat(r, height)
+            rows = self._new_rows(
+                f"collocation {block}",
+                component,
+                places[k_row * (d + 1) + r_row],
+                weights[r_row - 1] * scale[component],
+            )
+            # L: C[m, r - 1] x_m for every m with a nonzero coefficient, in m's order.
+            coefficient = C[:, r_row - 1].T  # (rows, d + 1)
+            m = np.broadcast_to(np.arange(d + 1), coefficient.shape)
+            used = coefficient != 0
+            column = (k_row * (d + 1))[:, None] + m
+            start = self.variables.start(block)
+            self._linear(
+                np.broadcast_to(rows[:, None], used.shape)[used],
+                (start + component[:, None] + column * height)[used],
+                coefficient[used],
+            )
+            self._point_term(
+                rows,
+                np.repeat(points, height) * no + out[target] + component,
+                -mesh.widths[k_row],
+            )
 
     def _add_continuity(self) -> None:
         """Σ_m D[m] x_m = x at the next interval's start."""
         grid, settings, mesh = self.grid, self.settings, self.mesh
-        D, d, index = grid.continuity, grid.degree, self.variables.index
+        D, d = grid.continuity, grid.degree
         nx, nt = self.manoeuvre.n_states, self.layout.n_tethers
         for block, height in (("Y", nx), ("P", 3 * nt)):
             intervals = grid.intervals if block == "Y" else mesh.end if settings.free_profile else 0
-            scale = self.nominal[block.lower()]
-            for k in range(intervals):
-                for i in range(height):
-                    for m in np.flatnonzero(D):
-                        self._linear(self._row, index(block, i, k * (d + 1) + m), D[m])
-                    self._linear(self._row, index(block, i, (k + 1) * (d + 1)), -1.0)
-                    place = grid.places[(k + 1) * (d + 1)]
-                    self._row_keys.append((f"continuity {block}", i, place, scale[i]))
-                    self._row += 1
+            scale = np.asarray(self.nominal[block.lower()])
+            k = np.repeat(np.arange(intervals), height)
+            component = np.tile(np.arange(height), intervals)
+            rows = self._new_rows(
+                f"continuity {block}",
+                component,
+                grid.places[(k + 1) * (d + 1)],
+                scale[component],
+            )
+            # L: D[m] x_m for every nonzero D[m], then -x at the next start.
+            m = np.flatnonzero(D)
+            columns = np.hstack((k[:, None] * (d + 1) + m, (k[:, None] + 1) * (d + 1)))
+            values = np.broadcast_to(np.append(D[m], -1.0), columns.shape)
+            start = self.variables.start(block)
+            self._linear(
+                np.repeat(rows, m.size + 1),
+                (start + component[:, None] + columns * height).ravel(),
+                values.ravel(),
+            )
 
     def _add_peak_epigraph(self) -> None:
         """Peak objective: |angle| <= S at every collocation point (linear, epigraph form)."""
         if not self.variables.slices["S"][1][0]:
             return
-        grid, index, nominal = self.grid, self.variables.index, self.nominal
+        grid, nominal = self.grid, self.nominal
         d = grid.degree
         components = [
             component
             for component, name in attitude_components(self.layout)
             if self.settings.attitude_weights.get(name, 0.0) > 0
         ]
-        peak_index = self.variables.start("S")
+        components = np.asarray(components, dtype=np.int64)
         first = self._row
-        weights = grid.quadrature_weights
-        for p, (k, r) in enumerate(zip(grid.interval_of, grid.local_of, strict=True)):
-            column = k * (d + 1) + r
-            for component in components:
-                factor = nominal["y"][component] / nominal["S"]
-                for sign in (1.0, -1.0):
-                    self._linear(self._row, index("Y", component, column), sign * factor)
-                    self._linear(self._row, peak_index, -1.0)
-                    group = f"peak {'+' if sign > 0 else '-'}"
-                    weight = weights[p] * nominal["S"]
-                    self._row_keys.append((group, component, grid.places[column], weight))
-                    self._row += 1
+        # Rows by point, then component, then sign (+, -).
+        points = np.arange(grid.interval_of.size)
+        column = np.asarray(grid.interval_of) * (d + 1) + np.asarray(grid.local_of)
+        shape = (points.size, components.size, 2)
+        p_row = np.broadcast_to(points[:, None, None], shape).ravel()
+        component = np.broadcast_to(components[None, :, None], shape).ravel()
+        sign = np.broadcast_to(np.array([1.0, -1.0]), shape).ravel()
+        rows = self._new_rows(
+            np.where(sign > 0, "peak +", "peak -"),
+            component,
+            grid.places[column[p_row]],
+            grid.quadrature_weights[p_row] * nominal["S"],
+        )
+        # L: ±(y_nom / S_nom) y then -S, in every row.
+        factor = nominal["y"][component] / nominal["S"]
+        y_index = self.variables.start("Y") + component + column[p_row] * self.manoeuvre.n_states
+        self._linear(
+            np.repeat(rows, 2),
+            np.column_stack((y_index, np.full(rows.size, self.variables.start("S")))).ravel(),
+            np.column_stack((sign * factor, np.full(rows.size, -1.0))).ravel(),
+        )
         self._lower.append(np.full(self._row - first, -np.inf))
         self._upper.append(np.zeros(self._row - first))
 
@@ -487,15 +556,16 @@ class Transcription:
             points = n_c if name in limits or name == "residual" else self.n_collocation
             scale = scales.get(name, np.ones(count))  # a limit's row is relative to it
             self.groups[name] = (self._row, count)
-            for p in range(points):
-                for i in range(count):
-                    self._point_term(self._row, p * no + out[name] + i, 1.0)
-                    if p < self.n_collocation:
-                        key = (name, i, places[p], weights[p] * scale[i])
-                    else:  # the window's start, a point of no interval
-                        key = (f"{name} at the start", i, 0.0, scale[i])
-                    self._row_keys.append(key)
-                    self._row += 1
+            p = np.repeat(np.arange(points), count)
+            component = np.tile(np.arange(count), points)
+            inner = p < self.n_collocation  # else the window's start, a point of no interval
+            rows = self._new_rows(
+                np.where(inner, name, f"{name} at the start"),
+                component,
+                np.where(inner, places[np.minimum(p, places.size - 1)], 0.0),
+                np.where(inner, weights[np.minimum(p, weights.size - 1)], 1.0) * scale[component],
+            )
+            self._point_term(rows, p * no + out[name] + component, np.ones(rows.size))
             self._lower.append(np.full(count * points, low))
             self._upper.append(np.full(count * points, high))
 
@@ -506,12 +576,11 @@ class Transcription:
             return
         start, nominal = self.variables.start("G"), self.nominal["g"]
         for number, cut in enumerate(self._cuts):
+            (row,) = self._new_rows("damping condition", [number], [0.0], [1.0])
             for k, name in enumerate(self.free_gains):
                 coefficient = cut["coefficients"].get(name, 0.0)
                 if coefficient:
-                    self._linear(self._row, start + k, coefficient * nominal[k])
-            self._row_keys.append(("damping condition", number, 0.0, 1.0))
-            self._row += 1
+                    self._linear(row, start + k, coefficient * nominal[k])
         self._lower.append(np.array([cut["lower"] for cut in self._cuts]))
         self._upper.append(np.full(len(self._cuts), np.inf))
 
