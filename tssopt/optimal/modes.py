@@ -108,15 +108,29 @@ def _rate_of_change(layout: Layout, state: np.ndarray) -> float:
     return max([1.0, *reels])
 
 
-def _state_matrix(jacobian, layout: Layout, mechanism: int, point: tuple, acceleration):
-    """A = ∂(x, w)'/∂(x, w) at ``point`` = (θ, X, law, p), with the model's q'' there."""
+def _state_matrices(jacobian, layout: Layout, mechanism: int, samples: tuple) -> np.ndarray:
+    """A = ∂(x, w)'/∂(x, w) at every sample, stacked (M, n, n).
+
+    ``samples`` = (θ (M,), X (M, n), law, p, q'' (M, n_coordinates)): the Jacobians of the
+    residual in one mapped evaluation, then z = -M⁻¹ ∂R/∂X δX for each sample (M z = F).
+    """
+    theta, states, law, p, accelerations = samples
     nq, nx = layout.n_coordinates, layout.n_states
-    d_state, d_z, d_mechanism = (np.asarray(m, dtype=float) for m in jacobian(*point, acceleration))
-    a = np.zeros((nx + mechanism, nx + mechanism))
-    a[:nq, nq:nx] = np.eye(nq)  # q' = the rates
-    a[nq:nx] = -np.linalg.solve(d_z, d_state)  # M z = F: z = -M⁻¹ ∂R/∂X δX
+    count, size = np.size(theta), nx + mechanism
+    if count == 0:
+        return np.zeros((0, size, size))
+    mapped = jacobian.map(count)(
+        np.reshape(theta, (1, count)), np.asarray(states).T, law, p, np.asarray(accelerations).T
+    )
+    d_state, d_z, d_mechanism = (
+        np.asarray(m, dtype=float).reshape(m.size1(), count, m.size2() // count).transpose(1, 0, 2)
+        for m in mapped
+    )
+    a = np.zeros((count, size, size))
+    a[:, :nq, nq:nx] = np.eye(nq)  # q' = the rates
+    a[:, nq:nx] = -np.linalg.solve(d_z, d_state)  # M z = F: z = -M⁻¹ ∂R/∂X δX
     if mechanism:
-        a[nx:] = d_mechanism
+        a[:, nx:] = d_mechanism
     return a
 
 
@@ -159,10 +173,8 @@ def least_damped_mode(
     inverse = np.linalg.inv(transform)
     controlled = _controlled_rows(layout, mechanism)
     worst = None
-    for k in range(np.size(theta)):
-        a = _state_matrix(
-            jacobian, layout, mechanism, (theta[k], states[k], law, p), accelerations[k]
-        )
+    matrices = _state_matrices(jacobian, layout, mechanism, (theta, states, law, p, accelerations))
+    for k, a in enumerate(matrices):
         eigenvalues, vectors = np.linalg.eig(transform @ a @ inverse)
         slowest = QUASI_STATIC_FACTOR * _rate_of_change(layout, states[k])
         for value, vector in zip(eigenvalues, vectors.T, strict=True):
@@ -305,8 +317,8 @@ def unresolved_oscillations(
     mechanism = inputs.mechanism_size(layout)
     run = _with_accelerations(system, inputs, np.array([theta]), np.asarray(state)[None, :])
     jacobian = mode_jacobian(system.n_bodies, inputs)
-    point = (theta, run.extended_states[0], inputs.parameter_values(), system.vector())
-    a = _state_matrix(jacobian, layout, mechanism, point, run.accelerations[0])
+    sample = (np.atleast_1d(theta), run.extended_states, inputs.parameter_values(), system.vector())
+    (a,) = _state_matrices(jacobian, layout, mechanism, (*sample, run.accelerations))
     transform = relative_coordinates(layout, mechanism)
     eigenvalues, vectors = np.linalg.eig(transform @ a @ np.linalg.inv(transform))
     names = relative_state_names(layout, mechanism)
