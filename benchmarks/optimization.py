@@ -160,10 +160,18 @@ def satellite_overrides(n: int) -> list[str]:
     ]
 
 
+SCALING_ITERATIONS = 20
+"""IPOPT's iteration cap in the satellite sweep: the rows up to six satellites converge in
+7-16 iterations, and eight satellites were not converged after 64 (about 10 s each), so
+the row measures the cost of an iteration, not a design."""
+
+
 def satellite_scaling(quick: bool, repeats: int) -> dict:
-    """Fig. 4's retrieval with 2-6 satellites: the profile only, 50 intervals, one round."""
-    bodies = (2, 3) if quick else (2, 3, 4, 6)
-    cases = {str(n): satellite_overrides(n) for n in bodies}
+    """Fig. 4's retrieval with 2-8 satellites: the profile only, 50 intervals, one round,
+    at most ``SCALING_ITERATIONS`` IPOPT iterations."""
+    bodies = (2, 3) if quick else (2, 3, 4, 5, 6, 7, 8)
+    cap = f"optimize.solver.max_iter={SCALING_ITERATIONS}"
+    cases = {str(n): [*satellite_overrides(n), cap] for n in bodies}
     return _sweep("retrieve3", cases, repeats)
 
 
@@ -213,19 +221,28 @@ def markdown(results: dict, measured: str) -> list[str]:
         )
     lines += [
         "",
-        "**Satellites** (Fig. 4's retrieval, profile only, 50 intervals, one round)",
+        f"**Satellites** (Fig. 4's retrieval, profile only, 50 intervals, one round, at most "
+        f"{SCALING_ITERATIONS} IPOPT iterations; the first run's build is mostly compiling)",
         "",
+        *(
+            [f"Measured {results['satellites_measured']}, one run after the first.", ""]
+            if results.get("satellites_measured")
+            else []
+        ),
         "| satellites | status | first run [s] (build, interval errors) | wall [s] | "
-        "iterations | build [s] | IPOPT [s] | per iteration [ms] |",
-        "|---|---|---|---|---|---|---|---|",
+        "iterations | build [s] | IPOPT [s] | per iteration [ms] | per iteration / fewest |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for n, row in results["satellites"].items():
+    satellites = results["satellites"]
+    fewest = satellites[min(satellites, key=int)]["ipopt_per_iteration_s"]
+    for n, row in satellites.items():
         cold = row["cold"]
         lines.append(
             f"| {n} | {', '.join(sorted(set(row['status'])))} | {cold['wall_s']:.1f} "
             f"({cold['build_s']:.1f}, {cold['interval_errors_s']:.1f}) | {row['wall_s']:.1f} | "
             f"{row['iterations']:.0f} | {row['build_s']:.1f} | {row['ipopt_s']:.1f} | "
-            f"{1e3 * row['ipopt_per_iteration_s']:.1f} |"
+            f"{1e3 * row['ipopt_per_iteration_s']:.1f} | "
+            f"{row['ipopt_per_iteration_s'] / fewest:.1f} |"
         )
     lines.append("")
     return lines

@@ -4,6 +4,7 @@
     python benchmarks/run.py --quick    # Fig. 3 only, a short ladder, 1 repeat
     python benchmarks/run.py --only optimization   # one section; the other is kept
     python benchmarks/run.py --only solves         # the bundled solves only
+    python benchmarks/run.py --only satellites     # the satellite sweep only (2-8)
 
 Every figure is the median of the repeats (their spread is in results.json); ratios
 are measured side by side in the same run.
@@ -186,9 +187,10 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=HERE / "results.json")
     parser.add_argument(
         "--only",
-        choices=("simulation", "optimization", "solves"),
-        help="run one section and keep the other's last results from --output ('solves': "
-        "only the bundled solves of the optimisation section, keeping its sweeps)",
+        choices=("simulation", "optimization", "solves", "satellites"),
+        help="run one section and keep the other's last results from --output ('solves', "
+        "'satellites': only the bundled solves or the satellite sweep of the optimisation "
+        "section, keeping the rest of it)",
     )
     arguments = parser.parse_args()
     results = json.loads(arguments.output.read_text()) if arguments.only else {}
@@ -211,6 +213,9 @@ def main() -> None:
             f"The bundled solves were measured {machines['optimization']['date']}, the "
             f"interval and satellite sweeps {earlier}."
         )
+    elif arguments.only == "satellites":
+        results["optimization"]["satellites"] = optimization.satellite_scaling(False, 1)
+        results["optimization"]["satellites_measured"] = machine()["date"]
     elif arguments.only != "simulation":
         results["optimization"] = optimization.optimization_benchmarks(arguments.quick)
         machines["optimization"] = machine()

@@ -52,8 +52,8 @@ def pattern(nrow: int, ncol: int, rows, cols) -> tuple[ca.Sparsity, np.ndarray]:
     """Sparsity of the (row, col) entries and, for each entry, its nonzero index."""
     rows, cols = np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
     keys = cols * nrow + rows  # column-major order
-    # Sorted and deduplicated by hand: NumPy 2's np.unique hashes, measured 50x slower on
-    # the 4e5 keys of a Fig. 5 Jacobian.
+    # Sorted and deduplicated by hand: NumPy 2's np.unique hashes (measured on 4e5 random
+    # keys: 0.50 s against 0.01 s for the sort).
     ordered = np.sort(keys)
     unique = ordered[np.concatenate(([True], ordered[1:] != ordered[:-1]))]
     column_starts = np.searchsorted(unique // nrow, np.arange(ncol + 1))
