@@ -313,6 +313,37 @@ def test_an_ipopt_failure_is_retried_once_with_the_other_regularisation(tmp_path
     )
 
 
+def test_a_round_with_the_fallback_counts_both_attempts_build_and_evaluations():
+    # The first attempt builds (and compiles) the NLP, the fallback rebuilds it from the
+    # cache: the round's build and evaluation times are both attempts', as its
+    # iterations and IPOPT time are.
+    from types import SimpleNamespace
+
+    from tssopt.optimal.driver import _round_record
+
+    def attempt(iterations, solve, build, evaluation):
+        stats = {"t_wall_nlp_hess_l": evaluation, "t_wall_nlp_jac_g": 0.5}
+        mesh = SimpleNamespace(intervals=40)
+        return SimpleNamespace(
+            mesh=mesh,
+            status="Solve_Succeeded",
+            iterations=iterations,
+            solve_time=solve,
+            build_time=build,
+            stats=stats,
+            objective=0.3,
+        )
+
+    first, second = attempt(20, 30.0, 250.0, 2.0), attempt(7, 4.0, 1.5, 1.0)
+    record = _round_record(second, np.array([1e-5]), 0.2, first)
+    assert record["iterations"] == 27
+    assert record["solve_time_s"] == pytest.approx(34.0)
+    assert record["build_time_s"] == pytest.approx(251.5)
+    assert record["function_time_s"] == pytest.approx(4.0)
+    alone = _round_record(second, np.array([1e-5]), 0.2)
+    assert (alone["build_time_s"], alone["function_time_s"]) == (1.5, 1.5)
+
+
 def test_the_fallback_settings_flip_the_regularisation():
     from tssopt.optimal.nlp import fallback_settings, ipopt_options
 

@@ -682,6 +682,7 @@ def _round_record(
     """One round's figures; a round that needed the fallback counts both attempts'
     iterations and time, and says what failed first."""
     before = failed_attempt
+    attempts = [result] if before is None else [before, result]
     return {
         "intervals": result.mesh.intervals,
         "status": result.status,
@@ -693,10 +694,11 @@ def _round_record(
         # IPOPT's own split: NLP function and derivative evaluations; the rest of
         # solve_time_s is IPOPT itself, mostly the KKT factorisations.
         "function_time_s": sum(
-            float(result.stats.get(f"t_wall_{name}", 0.0))
+            float(attempt.stats.get(f"t_wall_{name}", 0.0))
+            for attempt in attempts
             for name in ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
         ),
-        "build_time_s": result.build_time,
+        "build_time_s": sum(attempt.build_time for attempt in attempts),
         "interval_error_time_s": check_time,
         "max_interval_error": float(errors.max()),
         "objective": result.objective,

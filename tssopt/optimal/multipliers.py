@@ -36,17 +36,6 @@ class PlaceKeys:
     place: np.ndarray
     weight: np.ndarray
 
-    @classmethod
-    def of(cls, entries: list[tuple[str, int, float, float]]) -> PlaceKeys:
-        """From (group, component, place, weight) per entry, in the vector's order."""
-        group, component, place, weight = zip(*entries, strict=True) if entries else ([],) * 4
-        return cls(
-            group=np.array(group, dtype=object),
-            component=np.array(component, dtype=np.int64),
-            place=np.array(place, dtype=float),
-            weight=np.array(weight, dtype=float),
-        )
-
     def __len__(self) -> int:
         return self.place.size
 
