@@ -52,8 +52,9 @@ class VariableLayout:
     slices: dict
     size: int
 
-    def index(self, name: str, row: int, column: int = 0) -> int:
-        """Position in w of entry (row, column) of block ``name`` (column-major)."""
+    def index(self, name: str, row, column=0):
+        """Position in w of entry (row, column) of block ``name`` (column-major); integers,
+        or integer arrays that broadcast."""
         start, shape = self.slices[name][0].start, self.slices[name][1]
         return start + row + column * shape[0]
 
@@ -454,10 +455,9 @@ class Transcription:
             m = np.broadcast_to(np.arange(d + 1), coefficient.shape)
             used = coefficient != 0
             column = (k_row * (d + 1))[:, None] + m
-            start = self.variables.start(block)
             self._linear(
                 np.broadcast_to(rows[:, None], used.shape)[used],
-                (start + component[:, None] + column * height)[used],
+                self.variables.index(block, component[:, None], column)[used],
                 coefficient[used],
             )
             self._point_term(
@@ -486,10 +486,9 @@ class Transcription:
             m = np.flatnonzero(D)
             columns = np.hstack((k[:, None] * (d + 1) + m, (k[:, None] + 1) * (d + 1)))
             values = np.broadcast_to(np.append(D[m], -1.0), columns.shape)
-            start = self.variables.start(block)
             self._linear(
                 np.repeat(rows, m.size + 1),
-                (start + component[:, None] + columns * height).ravel(),
+                self.variables.index(block, component[:, None], columns).ravel(),
                 values.ravel(),
             )
 
@@ -521,7 +520,7 @@ class Transcription:
         )
         # L: ±(y_nom / S_nom) y then -S, in every row.
         factor = nominal["y"][component] / nominal["S"]
-        y_index = self.variables.start("Y") + component + column[p_row] * self.manoeuvre.n_states
+        y_index = self.variables.index("Y", component, column[p_row])
         self._linear(
             np.repeat(rows, 2),
             np.column_stack((y_index, np.full(rows.size, self.variables.start("S")))).ravel(),
