@@ -30,11 +30,13 @@ CASES = {
     "fig5 retrieval (retrieve_e005)": ("retrieve_e005", []),
     "fig4 three-body retrieval (retrieve3)": ("retrieve3", []),
     "fig3 deployment, profile and gains (deploy)": ("deploy", []),
+    "six-body retrieval (retrieve6)": ("retrieve6", []),
 }
 TARGETS_S = {
     "fig5 retrieval (retrieve_e005)": 10.0,
     "fig4 three-body retrieval (retrieve3)": 30.0,
     "fig3 deployment, profile and gains (deploy)": 30.0,  # issue 13
+    "six-body retrieval (retrieve6)": 120.0,  # issue 13
 }
 
 
