@@ -6,7 +6,7 @@ description: >
   bodies; the mechanism is ideal (no lag, no sensor noise), within retrieve3.yaml's
   speed, stroke and tension limits. Measured (2026-12-21): 23 IPOPT iterations over 4
   rounds to 157 intervals (error 8.8e-5), objective 0.994 of the sine law's, least
-  damping 0.32, replay within 6.2e-4; 124-162 s warm, 157 s on an empty cache.
+  damping 0.32, replay within 6.2e-4; 126-139 s warm.
 system:
   bodies: 6
   C: 1.0e8
@@ -53,4 +53,9 @@ optimize:                     # tssopt solve (docs/optimize.md)
   # iterations in 69 s, then two rounds: 186 s in all).
   mesh: {intervals: 50, degree: 3}
   refine: {tolerance: 1.0e-4, rounds: 3}
+  # MUMPS's nested-dissection ordering (METIS) instead of tssopt's default quasi-dense AMD,
+  # which is the faster one on two and three bodies (docs/optimize.md). Measured here, two
+  # pairs of warm runs, the same 23 iterations: IPOPT 59.5 and 67.2 s against 84.7 and
+  # 87.2 s, the first round's 9 iterations 9.6-10.1 s against 17.3-19.6 s.
+  solver: {mumps_pivot_order: 5}
   guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)
