@@ -53,9 +53,8 @@ optimize:                     # tssopt solve (docs/optimize.md)
   # iterations in 69 s, then two rounds: 186 s in all).
   mesh: {intervals: 50, degree: 3}
   refine: {tolerance: 1.0e-4, rounds: 3}
-  # MUMPS's nested-dissection ordering (METIS) instead of tssopt's default quasi-dense AMD,
-  # which is the faster one on two and three bodies (docs/optimize.md). Measured here, two
+  # MUMPS orders this chain's KKT matrix by nested dissection (METIS: tssopt's default
+  # from four bodies, the quasi-dense AMD below; docs/optimize.md). Measured here, two
   # pairs of warm runs, the same 23 iterations: IPOPT 59.5 and 67.2 s against 84.7 and
-  # 87.2 s, the first round's 9 iterations 9.6-10.1 s against 17.3-19.6 s.
-  solver: {mumps_pivot_order: 5}
+  # 87.2 s with AMD, the first round's 9 iterations 9.6-10.1 s against 17.3-19.6 s.
   guess: smooth               # the sine law ends with an acceleration jump (see docs/optimize.md)

@@ -245,6 +245,20 @@ def test_hsl_solver_without_its_library_falls_back_to_mumps_with_a_warning(tmp_p
     assert options["ipopt.max_iter"] == 7 and options["ipopt.warm_start"] == "yes"
 
 
+def test_mumps_orders_longer_chains_by_nested_dissection_unless_the_user_chose():
+    from tssopt.optimal.nlp import NESTED_DISSECTION_BODIES
+
+    def order(bodies, ipopt=None):
+        options, _ = ipopt_options(OcpSettings(ipopt=ipopt or {}), False, bodies)
+        return options["ipopt.mumps_pivot_order"]
+
+    assert NESTED_DISSECTION_BODIES == 4
+    assert [order(n) for n in (2, 3, 4, 6, 8)] == [6, 6, 5, 5, 5]
+    assert order(6, {"mumps_pivot_order": 6}) == 6 and order(2, {"mumps_pivot_order": 5}) == 5
+    options, _ = ipopt_options(OcpSettings(ipopt={"linear_solver": "spral"}), False, 6)
+    assert "ipopt.mumps_pivot_order" not in options
+
+
 @pytest.mark.parametrize("profile", ["given sine law", "piecewise cubic"])
 def test_interval_errors_equal_idas_runs_restarted_at_each_interval(fig5, profile):
     """interval_errors (CVODES through the one cached, parametrised integrator) against

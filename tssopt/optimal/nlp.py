@@ -106,8 +106,20 @@ _STATUS_OK = {"Solve_Succeeded", "Solved_To_Acceptable_Level"}
 _HSL_SOLVERS = ("ma27", "ma57", "ma77", "ma86", "ma97")
 
 
-def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]]:
-    """IPOPT options for the NLP; a requested HSL solver without its library falls back.
+# From this many satellites MUMPS orders the KKT matrix by nested dissection (METIS),
+# below it by the quasi-dense AMD (ipopt_options). Measured 2026-12-21, IPOPT per
+# iteration, Fig. 4's retrieval with the profile free and the ideal mechanism (50
+# intervals, one round, two alternating pairs): 3 satellites 0.235-0.254 s (AMD) against
+# 0.209-0.237 s (METIS), 4: 0.425-0.458 against 0.308-0.367, 5: 0.729-0.941 against
+# 0.645-0.706; retrieve6.yaml's whole solve (6, 23 iterations over 4 rounds) 84.7-87.2 s
+# against 59.5-67.2 s. On Fig. 4's own design (3, gains free, lagged) AMD took 48.6 s
+# and METIS 63.1 s.
+NESTED_DISSECTION_BODIES = 4
+
+
+def ipopt_options(settings: OcpSettings, verbose: bool, bodies: int = 2) -> tuple[dict, list[str]]:
+    """IPOPT options for the NLP of a chain of ``bodies`` satellites; a requested HSL
+    solver without its library falls back.
 
     Returns the options and a list of warnings for the user.
     """
@@ -169,9 +181,10 @@ def ipopt_options(settings: OcpSettings, verbose: bool) -> tuple[dict, list[str]
         # faster than the automatic choice: IPOPT time of the bundled designs, one run
         # each, 7.7 s against 9.7 s (Fig. 5, 53 against 51 iterations), 48.6 against 55.7
         # (Fig. 4, 101 against 91), 20.8 against 35.4 (Fig. 3, 93 against 116); METIS (5)
-        # took Fig. 4 63.1 s for 102.
+        # took Fig. 4 63.1 s for 102; from NESTED_DISSECTION_BODIES satellites METIS is
+        # the faster one.
         options["ipopt.mumps_scaling"] = 0
-        options["ipopt.mumps_pivot_order"] = 6
+        options["ipopt.mumps_pivot_order"] = 6 if bodies < NESTED_DISSECTION_BODIES else 5
     for key, value in requested.items():
         name, value = ipopt_option(key, value)
         options[name] = value
@@ -270,7 +283,7 @@ def solve_collocation(
     if it has them.
     """
     transcription = Transcription(manoeuvre, settings, mesh, guess)
-    options, warnings = ipopt_options(settings, verbose)
+    options, warnings = ipopt_options(settings, verbose, manoeuvre.system.n_bodies)
     starts = {"x0": transcription.w0}
     if warm_start:
         multipliers = guess.get("multipliers")
