@@ -17,8 +17,12 @@ profile alone with the ideal mechanism::
     PROBE_FATROP='{"linsol_perturbed_mode": true}' timeout 900 python benchmarks/fatrop_probe.py 2
 
 ``PROBE_MAX_ITER`` caps both solvers (default 60), ``PROBE_FATROP`` adds FATROP options
-(JSON), ``PROBE_PRINT=1`` prints FATROP's iterations. FATROP's iteration cap does not
-bound its restoration phase: run it under ``timeout``.
+and ``PROBE_NLPSOL`` options of CasADi's interface (JSON, e.g. ``{"convexify_strategy":
+"eigen-reflect"}``), ``PROBE_PRINT=1`` prints FATROP's iterations. FATROP's iteration cap does not
+bound its restoration phase: run it under ``timeout``. With its default
+``linsol_lu_fact_tol`` FATROP finds our stages' equality rows rank deficient (they are
+not: 90 rows in 91 free controls, collocation and dynamics); ``PROBE_FATROP='
+{"linsol_lu_fact_tol": 1e-14}'`` lets it take real steps.
 """
 
 from __future__ import annotations
@@ -162,15 +166,19 @@ def compare(transcription, options: dict, call: dict) -> dict:
         fatrop["print_level"] = 10
     fatrop.update(json.loads(os.environ.get("PROBE_FATROP", "{}")))
     structure = {"structure_detection": "manual", **sizes}
+    extra = json.loads(os.environ.get("PROBE_NLPSOL", "{}"))
     solver = REAL_NLPSOL(
         "fatrop",
         "fatrop",
         {"x": w_stage, "f": f, "g": g},
-        {**structure, "fatrop": fatrop, "print_time": False},
+        {**structure, "fatrop": fatrop, "print_time": False, **extra},
     )
     started = time.perf_counter()
     solution = solver(**bounds)
-    report["fatrop"] = _summary(solver.stats(), solution, time.perf_counter() - started)
+    stats = solver.stats()
+    report["fatrop"] = _summary(stats, solution, time.perf_counter() - started)
+    split = ("compute_sd_time", "eval_hess_time", "eval_jac_time", "time_total")
+    report["fatrop"] |= {name: round(stats["fatrop"][name], 3) for name in split}
     print("FATROP", json.dumps(report["fatrop"]), flush=True)
     return report
 
