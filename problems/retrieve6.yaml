@@ -6,7 +6,7 @@ description: >
   bodies; the mechanism is ideal (no lag, no sensor noise), within retrieve3.yaml's
   speed, stroke and tension limits. Measured (2026-12-21): 23 IPOPT iterations over 4
   rounds to 157 intervals (error 8.8e-5), objective 0.994 of the sine law's, least
-  damping 0.32, replay within 6.2e-4; 126-139 s warm.
+  damping 0.32, replay within 6.2e-4; 121-139 s warm.
 system:
   bodies: 6
   C: 1.0e8
