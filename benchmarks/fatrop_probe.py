@@ -72,19 +72,21 @@ def variable_stages(transcription) -> tuple[np.ndarray, np.ndarray]:
     return stage, start
 
 
+def _rows(matrix: ca.DM) -> sparse.csr_matrix:
+    """A CasADi sparse matrix as SciPy's, by rows."""
+    return sparse.csc_matrix(
+        (np.array(matrix.nonzeros()), np.array(matrix.row()), np.array(matrix.colind())),
+        shape=matrix.shape,
+    ).tocsr()
+
+
 def stage_order(transcription):
     """The permutations of w and g into FATROP's order, the rows' signs and the sizes."""
     stage, start = variable_stages(transcription)
     intervals = transcription.grid.intervals
     pattern = transcription.jac_g.sparsity_out(1)
-    jacobian = sparse.csc_matrix(
-        (np.ones(pattern.nnz()), np.array(pattern.row()), np.array(pattern.colind())),
-        shape=pattern.shape,
-    ).tocsr()
-    L = transcription._L_matrix
-    linear = sparse.csc_matrix(
-        (np.array(L.nonzeros()), np.array(L.row()), np.array(L.colind())), shape=L.shape
-    ).tocsr()
+    jacobian = _rows(ca.DM(pattern, 1.0))
+    linear = _rows(transcription._L_matrix)
     gap = np.char.startswith(transcription.row_keys.group.astype(str), "continuity")
     row_stage = np.full(pattern.size1(), -1)
     successor = np.full(pattern.size1(), -1)
