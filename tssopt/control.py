@@ -195,17 +195,21 @@ class OffsetControl:
         """(a, c) that eq. (17) commands, per tether (a_near, c_near, a_far, c_far).
 
         Each attachment point feeds back its satellite's pitch relative to its own tether,
-        χ = α - β_j, and its roll φ. ``bends`` (a tether with mass, :attr:`tssopt.nodes.
-        NodeArrayModel.end_bends`: per tether the angles δ near and far by which it leaves
-        its attachment points off their chord, then their rates) turn the tether's
-        direction there to β_j + δ: the pitch relative to the tether where the satellite
-        holds it, as a tether-angle sensor at the arm's tip reads it. None: a straight
-        tether (the paper's), δ = 0.
+        χ = α - β_j, its rate χ' = α' - β_j' and its roll φ, φ'. ``bends`` (a tether with
+        mass, :attr:`tssopt.nodes.NodeArrayModel.end_bends`: per tether the angles δ near
+        and far by which it leaves its attachment points off their chord) turn the
+        tether's direction there to β_j + δ: the pitch relative to the tether where the
+        satellite holds it, as a tether-angle sensor at the arm's tip reads it. The rate
+        stays the satellite's relative to the line (a gyro's, less the line's spin):
+        differentiating the tether's angle would feed its transverse vibration, 15 times
+        faster than the spin on Fig. 5's Dyneema line, into the offsets (measured on
+        retrieve_dyneema.yaml: peak offset speed 7.7 mm/s with δ' fed back, 3.6 mm/s
+        without; the chord's χ alone, 31 mm/s at the start, where the satellites face
+        the bowed tether). None: a straight tether (the paper's), δ = 0.
         """
         mu_alpha, nu_alpha, mu_phi, nu_phi = (params[k] for k in range(4))
         if len(self.radius) != layout.n_tethers:
             raise ValueError(f"radius: {len(self.radius)} values for {layout.n_tethers} tethers")
-        count = 2 * layout.n_tethers
         offsets = []
         for j in range(layout.n_tethers):
             radius = params[4 + j]
@@ -214,7 +218,6 @@ class OffsetControl:
                 dchi = x[layout.rate(layout.alpha(satellite))] - x[layout.rate(layout.beta(j))]
                 if bends is not None:
                     chi = chi - bends[2 * j + end]
-                    dchi = dchi - bends[count + 2 * j + end]
                 phi = x[layout.phi(satellite)]
                 dphi = x[layout.rate(layout.phi(satellite))]
                 pitch = mu_alpha * dchi + nu_alpha * chi

@@ -467,10 +467,9 @@ def _end_bends(parts: _Parts) -> ca.Function:
 
     Per tether j the in-plane angle [rad] from the chord between its attachment points to
     its direction at its first end and at its last (its first and last element, or the
-    modal shape's slope), then their θ-rates at fixed attachment points:
-    ``(δ_1,near, δ_1,far, ..., δ'_1,near, δ'_1,far, ...)``. A straight tether (a massless
-    one) has none; the offset law adds them to the line's angle β_j, so that it feeds
-    back each satellite's pitch relative to the tether where it holds it
+    modal shape's slope): ``(δ_1,near, δ_1,far, δ_2,near, ...)``. A straight tether (a
+    massless one) has none; the offset law adds them to the line's angle β_j, so that it
+    feeds back each satellite's pitch relative to the tether where it holds it
     (:meth:`tssopt.control.OffsetControl.commanded`).
     """
     bends = []
@@ -482,11 +481,7 @@ def _end_bends(parts: _Parts) -> ca.Function:
         for slope in basis.end_slopes:
             direction = ca.mtimes(controls, ca.DM(slope))
             bends.append(_wrapped(ca.atan2(direction[2], direction[1]) - chord_angle))
-    bends = ca.vertcat(*bends)
-    rates = ca.jtimes(bends, parts.q, parts.dq)
-    return ca.Function(
-        "end_bends", [parts.x, parts.u], [ca.vertcat(bends, rates)], ["x", "u"], ["bends"]
-    )
+    return ca.Function("end_bends", [parts.x, parts.u], [ca.vertcat(*bends)], ["x", "u"], ["bends"])
 
 
 def _from_chain(parts: _Parts) -> ca.Function:

@@ -143,6 +143,16 @@ def _compiled(model) -> bool:
     return model.n_coordinates <= COMPILED_INTERVAL_COORDINATES
 
 
+def _absolute_tolerance(model) -> float:
+    """CVODES's abstol on an interval: 1e-14 for massless tethers; 1e-10 where tethers have
+    mass, whose light beads' accelerations carry more round-off than 1e-14 (on Fig. 5's
+    Dyneema line CVODES failed on every interval with 1e-14)."""
+    nodes = getattr(model, "nodes", None)
+    if nodes is not None and any(basis.n_coordinates for basis in nodes.bases):
+        return 1e-10
+    return 1e-14
+
+
 def _build_interval_integrator(model_key: tuple, inputs: Inputs, rtol: float, jit: bool):
     model = build_from_key(model_key)
     layout = model.layout
@@ -162,7 +172,7 @@ def _build_interval_integrator(model_key: tuple, inputs: Inputs, rtol: float, ji
         "p": ca.vertcat(start, width, law, system),
         "ode": width * ca.vertcat(x[nq:nx], z, mechanism),
     }
-    options = {"abstol": 1e-14, "reltol": rtol, "max_num_steps": 100000}
+    options = {"abstol": _absolute_tolerance(model), "reltol": rtol, "max_num_steps": 100000}
     compiled = jit and _compiled(model)
     return build_integrator(
         "interval",
