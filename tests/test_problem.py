@@ -309,3 +309,33 @@ def test_a_material_gives_EA_and_the_density_and_they_are_echoed():
     data["system"]["physical"]["EA"] = 1.4e4
     with pytest.raises(ProblemError, match=r"system\.physical\.EA: not allowed together"):
         parse_problem(data)
+
+
+def test_the_echo_gives_the_offset_law_as_flown():
+    """The gains, the saturation and the lag (T Ω; seconds only with the user's scales)."""
+    problem = load_problem(PROBLEMS / "retrieve_e005.yaml")  # states its scales, a 1 s lag
+    offset = problem.echo()["control"]["offset"]
+    assert offset["saturation"] == 0.9
+    assert offset["time_constant_s"] == pytest.approx(1.0)
+    assert offset["time_constant"] == pytest.approx(0.0011)
+    assert offset["nu_alpha"] == problem.inputs.offsets.nu_alpha
+    nondimensional = load_problem(PROBLEMS / "fig3.yaml", ["control.offset.time_constant=0.002"])
+    offset = nondimensional.echo()["control"]["offset"]
+    assert offset["time_constant"] == pytest.approx(0.002) and "time_constant_s" not in offset
+    fixed = load_problem(PROBLEMS / "fig2a.yaml").echo()["control"]["offset"]
+    assert fixed is None
+
+
+def test_a_metric_table_law_refuses_a_profiles_nondimensional_column(tmp_path):
+    """profile.csv carries l0_j in L_ref and l0_j_m in metres: an SI file must read metres."""
+    rows = [(k / 20, 200 + 90 * k) for k in range(6)]
+    (tmp_path / "profile.csv").write_text(
+        "orbits,l0_1,l0_1_m\n" + "".join(f"{o},{v},{v * 20**0.5}\n" for o, v in rows)
+    )
+    data = yaml.safe_load((PROBLEMS / "fig3-physical.yaml").read_text())
+    data["tethers"] = [{"law": "table", "file": str(tmp_path / "profile.csv")}]
+    lines = problems_of(data)
+    assert any("l0_1_m" in line and "tethers[0].column" in line for line in lines), lines
+    data["tethers"] = [{"law": "table", "file": str(tmp_path / "profile.csv"), "column": "l0_1_m"}]
+    law = parse_problem(data).inputs.lengths[0]
+    assert law.length[0] == pytest.approx(200.0)  # metres back to L_ref

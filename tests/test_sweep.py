@@ -467,3 +467,18 @@ def test_a_worker_that_dies_mid_point_is_replaced_and_its_point_rerun(tmp_path):
     rerun = [r for r in result.rows if r["key"] in lost]
     assert rerun and all(r["worker_pid"] != victim for r in rerun)
     assert all(np.isfinite(r["peak_attitude_deg"]) for r in result.rows)
+
+
+@pytest.mark.parametrize("physical", [False, True])
+def test_a_replayed_design_reads_its_profile_in_the_problems_length_unit(tmp_path, physical):
+    """profile.csv has l0_j (L_ref) and l0_j_m (metres): an SI problem's replay reads metres."""
+    from tssopt.sweep.point import design_overrides
+
+    system = {"physical": {"mass": 25.0}} if physical else {"C": 1e8}
+    summary = {"problem": {"file": {"system": system}}, "gains": {"optimal": {"nu_alpha": 2.0}}}
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    (tmp_path / "profile.csv").write_text("theta,l0_1,dl0_1,l0_1_m\n0,1,0,4.47\n1,2,0,8.94\n")
+    overrides = design_overrides(tmp_path, n_tethers=1)
+    table = json.loads(next(o for o in overrides if o.startswith("tethers[0]=")).split("=", 1)[1])
+    assert table["column"] == ("l0_1_m" if physical else "l0_1")
+    assert "control.offset.nu_alpha=2.0" in overrides

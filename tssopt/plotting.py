@@ -23,33 +23,70 @@ __all__ = [
 ]
 
 
+_STYLES = ("-", "--", ":", "-.")
+"""One line style per run (the optimum solid, the sine law dashed, a third run dotted)."""
+
+
 def _labelled(trajectories: Sequence[Trajectory], labels: Sequence[str] | None):
     if labels is None:
         labels = [""] * len(trajectories)
     return list(zip(trajectories, labels, strict=True))
 
 
+def _line(k: int, index: int) -> dict:
+    """Run k's style and body (satellite or tether) index's colour: a body keeps its
+    colour across the runs, a run its style across the bodies. The first bodies are drawn
+    wider, underneath, so that equal satellites' curves show as a halo, not one line."""
+    return {"color": f"C{index % 10}", "ls": _STYLES[k % len(_STYLES)], "lw": _width(index)}
+
+
+def _width(index: int) -> float:
+    return max(0.8, 2.0 - 0.6 * index)
+
+
+def _legend(figure, labels: Sequence[str], bodies: Sequence[str]) -> None:
+    """One legend outside the axes: a colour per body, a line style per run."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=f"C{i % 10}", lw=_width(i)) for i in range(len(bodies))]
+    names = list(bodies)
+    named_runs = [(k, label) for k, label in enumerate(labels) if label]
+    if len(named_runs) > 1:
+        styles = [_STYLES[k % len(_STYLES)] for k, _ in named_runs]
+        handles += [Line2D([], [], color="0.3", ls=style) for style in styles]
+        names += [label for _, label in named_runs]
+    figure.legend(handles, names, loc="outside right upper", fontsize=8, frameon=False)
+
+
 def plot_attitude(
     trajectories: Sequence[Trajectory], labels: Sequence[str] | None = None, title: str = ""
 ):
-    """χ_i, φ_i, γ_i of every satellite and η_j of every tether [deg] against orbits."""
-    figure, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True, constrained_layout=True)
-    for trajectory, label in _labelled(trajectories, labels):
+    """χ_i, φ_i, γ_i of every satellite and η_j of every tether [deg] against orbits.
+
+    Each satellite (and tether) has one colour in every run; each run one line style
+    (``labels`` in order: solid, dashed, dotted), named in a legend outside the axes.
+    """
+    figure, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True, layout="constrained")
+    runs = _labelled(trajectories, labels)
+    for k, (trajectory, _) in enumerate(runs):
         columns = trajectory.columns()
         layout = trajectory.layout
         for axis, name in zip(axes[:3], ("chi", "phi", "gamma"), strict=True):
             for i in range(1, layout.n_bodies + 1):
-                tag = f"{label} sat {i}".strip()
-                axis.plot(trajectory.orbits, np.degrees(columns[f"{name}_{i}"]), lw=0.8, label=tag)
+                degrees = np.degrees(columns[f"{name}_{i}"])
+                axis.plot(trajectory.orbits, degrees, **_line(k, i - 1))
         for j in range(1, layout.n_tethers + 1):
-            tag = f"{label} tether {j}".strip()
-            axes[3].plot(trajectory.orbits, np.degrees(columns[f"eta_{j}"]), lw=0.8, label=tag)
-    for axis, name in zip(axes, ("χ [deg]", "φ [deg]", "γ [deg]", "η [deg]"), strict=True):
-        axis.set_ylabel(name)
+            degrees = np.degrees(columns[f"eta_{j}"])
+            axes[3].plot(trajectory.orbits, degrees, **_line(k, j - 1))
+    names = ("χ (pitch to the tether) [deg]", "φ (roll) [deg]", "γ (yaw) [deg]")
+    for axis, name in zip(axes, (*names, "η (tether out of plane) [deg]"), strict=True):
+        axis.set_ylabel(name, fontsize=8)
         axis.grid(True, lw=0.3)
-    axes[0].legend(fontsize=7, ncol=3, loc="upper right")
-    axes[3].legend(fontsize=7, ncol=3, loc="upper right")
-    axes[-1].set_xlabel("orbits")
+    axes[-1].set_xlabel("orbits (θ / 2π)")
+    n_bodies = max(t.layout.n_bodies for t in trajectories)
+    bodies = [f"satellite {i} (η: tether {i})" for i in range(1, n_bodies)]
+    bodies.append(f"satellite {n_bodies}")
+    _legend(figure, [label for _, label in runs], bodies)
     if title:
         figure.suptitle(title)
     return figure
@@ -58,25 +95,36 @@ def plot_attitude(
 def plot_tethers(
     trajectories: Sequence[Trajectory], labels: Sequence[str] | None = None, title: str = ""
 ):
-    """Δl_j = l_j - l_j0 - 2r̂ (the paper's Δl), β_j' and strain ε_j against orbits."""
-    figure, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True, constrained_layout=True)
-    for trajectory, label in _labelled(trajectories, labels):
+    """l0_j, Δl_j = l_j - l_j0 - 2r̂ (the paper's Δl), β_j' and strain ε_j against orbits.
+
+    Lengths in L_ref (the problem's nondimensional unit); each tether one colour, each run
+    one line style, as :func:`plot_attitude`.
+    """
+    figure, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True, layout="constrained")
+    runs = _labelled(trajectories, labels)
+    for k, (trajectory, _) in enumerate(runs):
         columns = trajectory.columns()
         offsets = trajectory.system.offset_lengths
         for j in range(1, trajectory.layout.n_tethers + 1):
-            tag = f"{label} tether {j}".strip()
             stretch = columns[f"l_{j}"] - columns[f"l0_{j}"] - offsets[j - 1]
-            axes[0].plot(trajectory.orbits, columns[f"l0_{j}"], lw=0.8, label=tag)
-            axes[1].plot(trajectory.orbits, stretch, lw=0.8, label=tag)
-            axes[2].plot(trajectory.orbits, columns[f"dbeta_{j}"], lw=0.8, label=tag)
-            axes[3].plot(trajectory.orbits, columns[f"strain_{j}"], lw=0.8, label=tag)
-    names = ("l0", "Δl = l - l0 - 2r̂", "β'", "strain ε")
+            style = _line(k, j - 1)
+            axes[0].plot(trajectory.orbits, columns[f"l0_{j}"], **style)
+            axes[1].plot(trajectory.orbits, stretch, **style)
+            axes[2].plot(trajectory.orbits, columns[f"dbeta_{j}"], **style)
+            axes[3].plot(trajectory.orbits, columns[f"strain_{j}"], **style)
+    names = (
+        "l0 (unstretched) [L_ref]",
+        "Δl = l − l0 − 2r̂ [L_ref]",
+        "β' (spin) [rad/rad]",
+        "strain ε [–]",
+    )
     for axis, name in zip(axes, names, strict=True):
-        axis.set_ylabel(name)
+        axis.set_ylabel(name, fontsize=8)
         axis.grid(True, lw=0.3)
     axes[3].axhline(0.0, color="k", lw=0.5)
-    axes[0].legend(fontsize=7, ncol=3, loc="best")
-    axes[-1].set_xlabel("orbits")
+    axes[-1].set_xlabel("orbits (θ / 2π)")
+    n_tethers = max(t.layout.n_tethers for t in trajectories)
+    _legend(figure, [label for _, label in runs], [f"tether {j}" for j in range(1, n_tethers + 1)])
     if title:
         figure.suptitle(title)
     return figure
@@ -139,24 +187,23 @@ def plot_paper_figure(trajectories: Sequence[Trajectory], labels: Sequence[str],
 
 
 def plot_profiles(report, title: str = ""):
-    """l0, l0' and l0" of the optimal profile against the sine law, per tether."""
-    figure, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    """l0, l0' and l0" of the optimal profile (solid) against the sine law (dashed), one
+    colour per tether, in L_ref and per radian of θ."""
+    figure, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True, layout="constrained")
     result = report.result
     theta = np.linspace(result.theta[0], result.theta[-1], 2000)
     orbits = theta / TWO_PI
-    for j, (law, sine) in enumerate(
-        zip(result.profile_laws(), report.manoeuvre.sine_laws(), strict=True), start=1
-    ):
-        optimal = law.derivatives(theta)[:3]
-        baseline = sine.derivatives(theta)[:3]
-        for axis, a, b in zip(axes, optimal, baseline, strict=True):
-            axis.plot(orbits, a, lw=0.9, label=f"optimal, tether {j}")
-            axis.plot(orbits, b, lw=0.9, ls="--", label=f"sine law, tether {j}")
-    for axis, name in zip(axes, ("l0", "l0'", 'l0"'), strict=True):
-        axis.set_ylabel(name)
+    laws = list(zip(result.profile_laws(), report.manoeuvre.sine_laws(), strict=True))
+    for j, (law, sine) in enumerate(laws):
+        for k, profile in enumerate((law, sine)):
+            for axis, values in zip(axes, profile.derivatives(theta)[:3], strict=True):
+                axis.plot(orbits, values, **_line(k, j))
+    names = ("l0 [L_ref]", "l0' [L_ref/rad]", 'l0" [L_ref/rad²]')
+    for axis, name in zip(axes, names, strict=True):
+        axis.set_ylabel(name, fontsize=8)
         axis.grid(True, lw=0.3)
-    axes[0].legend(fontsize=7)
-    axes[-1].set_xlabel("orbits")
+    axes[-1].set_xlabel("orbits (θ / 2π)")
+    _legend(figure, ["optimal", "sine law"], [f"tether {j}" for j in range(1, len(laws) + 1)])
     if title:
         figure.suptitle(title)
     return figure

@@ -160,7 +160,7 @@ class Problem:
             "physical": self.system.to_physical(self.scales).as_dict(),
             "tethers": [_describe_law(law, self.scales.length) for law in self.inputs.lengths],
             "control": {
-                "offset": getattr(self.inputs.offsets, "gains", None),
+                "offset": self._offset_echo(),
                 "tension": getattr(self.inputs.tension, "gains", None),
             },
             "model": {
@@ -187,6 +187,22 @@ class Problem:
                 "method": self.options.method,
             },
         }
+
+    def _offset_echo(self) -> dict | None:
+        """The offset law as flown: gains, saturation (fraction of r̂) and lag (T Ω, and
+        in seconds where the scales are the user's); None with fixed attachment points."""
+        offsets = self.inputs.offsets
+        gains = getattr(offsets, "gains", None)
+        if gains is None:
+            return None
+        echo = {
+            **gains,
+            "saturation": offsets.saturation,
+            "time_constant": self.offset_time_constant,
+        }
+        if not self.scales_assumed:
+            echo["time_constant_s"] = self.offset_time_constant / self.scales.rate
+        return echo
 
 
 def _describe_law(law, metres_per_unit: float) -> dict:
@@ -547,6 +563,14 @@ def _table_law(spec: TableSpec, where: str, unit: float, base: Path | None, prob
             theta = TWO_PI * columns["orbits"]
         else:
             problems.append(f"{where}.file: {path.name} has neither a theta nor an orbits column")
+            return None
+        metric = f"{spec.column}_m"
+        if unit != 1.0 and re.fullmatch(r"l0_\d+", spec.column) and metric in columns:
+            problems.append(
+                f"{where}.column: {spec.column!r} of {path.name} is nondimensional (L_ref, as "
+                f"tssopt writes profile.csv); this problem's lengths are in metres: "
+                f"column: {metric}"
+            )
             return None
         length = columns[spec.column]
     else:

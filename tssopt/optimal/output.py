@@ -50,8 +50,10 @@ TETHER_FILES = ("tether_replay.csv", "tether_shape.csv")
 (:mod:`tssopt.optimal.tether_check`), the shape of the tethers with mass."""
 
 
-def profile_columns(report: OptimizationReport) -> dict:
-    """θ and every tether's l0, l0', l0" at the NLP points, and the jerk of their interval."""
+def profile_columns(report: OptimizationReport, metres_per_unit: float) -> dict:
+    """θ and every tether's l0, l0', l0" at the NLP points, and the jerk of their interval,
+    nondimensional (L_ref, per radian of θ: what ``guess:`` reads), and l0 in metres
+    (``l0_j_m``, at the problem's scales: what a ``table`` law of an SI problem reads)."""
     result = report.result
     theta = np.unique(result.theta)
     columns = {"theta": theta, "orbits": theta / TWO_PI}
@@ -62,6 +64,8 @@ def profile_columns(report: OptimizationReport) -> dict:
         columns[f"dl0_{j}"] = rate
         columns[f"ddl0_{j}"] = acceleration
         columns[f"dddl0_{j}"] = jerk
+    for j in range(1, len(laws) + 1):
+        columns[f"l0_{j}_m"] = columns[f"l0_{j}"] * metres_per_unit
     return columns
 
 
@@ -178,7 +182,7 @@ def write_solution(
     from tssopt.results import write_csv, write_json
 
     directory.mkdir(parents=True, exist_ok=True)
-    written = [write_csv(directory / "profile.csv", profile_columns(report))]
+    written = [write_csv(directory / "profile.csv", profile_columns(report, problem.scales.length))]
     for name, trajectory in (
         ("optimal.csv", report.optimal),
         ("baseline.csv", report.baseline),

@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import re
 import subprocess
 import sys
 import time
@@ -51,7 +52,10 @@ def design_overrides(directory: Path, n_tethers: int | None = None) -> tuple[str
     directory = Path(directory)
     summary = json.loads((directory / "summary.json").read_text())
     columns = read_csv(directory / "profile.csv")
-    tethers = sorted(int(name[3:]) for name in columns if name.startswith("l0_"))
+    numbered = (re.fullmatch(r"l0_(\d+)", name) for name in columns)
+    tethers = sorted(int(match[1]) for match in numbered if match)
+    # An SI problem's table laws are in metres: its profile.csv's l0_j_m columns.
+    metres = "physical" in summary.get("problem", {}).get("file", {}).get("system", {})
     if n_tethers is not None and len(tethers) != n_tethers:
         raise ValueError(
             f"{directory}: profile.csv has {len(tethers)} tethers, the problem {n_tethers}"
@@ -61,7 +65,8 @@ def design_overrides(directory: Path, n_tethers: int | None = None) -> tuple[str
     # design's gains) is not part of it.
     overrides = ["optimize=null"]
     overrides += [
-        f"tethers[{j - 1}]=" + json.dumps({"law": "table", "file": profile, "column": f"l0_{j}"})
+        f"tethers[{j - 1}]="
+        + json.dumps({"law": "table", "file": profile, "column": f"l0_{j}{'_m' if metres else ''}"})
         for j in tethers
     ]
     for name, value in summary["gains"]["optimal"].items():
