@@ -555,3 +555,58 @@ def test_verifying_on_a_tether_with_mass_needs_its_density(tmp_path, capsys):
     assert solve(IDEAL_FIG5, "-o", out, "--verify-tether") == 2
     assert "optimize.verify_tether: true replays the design" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.slow  # 184 s on an empty object cache (the node model's collocation compiles)
+def test_a_design_on_the_tether_with_mass_says_how_far_the_massless_model_is_off(tmp_path):
+    """Designed on Fig. 5's Dyneema line (2 elements, a coarse mesh): the solve replays the
+    optimum on massless tethers as well and puts both side by side (summary.json's
+    massless_check, report.md). The massless model misses the tether's own momentum (its
+    spin after the retrieval is higher, by about 0.5 %) and the satellites' turn to the
+    tether's bowed ends (its χ peak is smaller)."""
+    out = tmp_path / "out"
+    sets = [
+        "optimize.mesh.intervals=40",
+        "optimize.refine.rounds=0",
+        "system.tether_density=2.3255e-5",
+        "model.elements=2",
+    ]
+    assert solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={item}" for item in sets]) in (0, 1)
+    summary = summary_of(out)
+    assert summary["tether_check"] is None  # designed with the mass: nothing to verify on it
+    check = summary["massless_check"]
+    assert check["massless_status"] == "success"
+    assert check["model"]["tether"] == ["beads"] and check["model"]["elements"] == [2]
+    spin = check["against_massless"]["tether_1"]["final_spin_rate"]
+    assert spin["with_mass"] == pytest.approx(
+        summary["metrics"]["optimal"]["tethers"][0]["spin_rate"]["final"]
+    )
+    assert 0.002 < -spin["relative"] < 0.01
+    chi = check["against_massless"]["satellite_1"]["max_abs_chi_deg"]
+    assert chi["with_mass"] > 2 * chi["massless"]
+    assert check["actuators"]["offset_speed"]["massless_si"] > 0
+    report = (out / "report.md").read_text()
+    assert "## What the paper's massless model says of this design (beads 2" in report
+
+
+def test_at_the_interval_limit_gains_on_their_trust_edge_take_another_round_on_that_mesh(
+    tmp_path,
+):
+    """Fig. 5 with its lagged mechanism on a mesh already at refine.max_intervals: its first
+    round ends with gains on the edge of the round's trust region, so the next round solves
+    the same mesh again instead of stopping there (it stopped before, and warned)."""
+    out = tmp_path / "out"
+    sets = [
+        "optimize.mesh.intervals=40",
+        "optimize.refine.rounds=2",
+        "optimize.refine.max_intervals=40",
+    ]
+    assert solve(
+        PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets]
+    ) in (
+        0,
+        1,
+    )
+    rounds = summary_of(out)["ipopt"]["rounds"]
+    assert len(rounds) >= 2
+    assert len({entry["intervals"] for entry in rounds}) == 1

@@ -53,6 +53,7 @@ from tssopt.optimal.terms import (
     weighted_total,
 )
 from tssopt.optimal.tether_check import (
+    massless_comparison,
     tether_verification,
     tether_warnings,
     wants_tether_verification,
@@ -90,6 +91,7 @@ class OptimizationReport:
     baseline_actuators: dict = field(default_factory=dict)
     tether_replay: Trajectory | None = None
     tether_check: dict = field(default_factory=dict)
+    massless_check: dict = field(default_factory=dict)
 
     @property
     def success(self) -> bool:
@@ -165,6 +167,12 @@ def optimize(
         )
         replays.time += time.perf_counter() - begun
         warnings += tether_warnings(tether_check)
+    massless_check = {}
+    if problem.system.massive:
+        log("verification: replaying the optimum on the paper's massless tethers")
+        begun = time.perf_counter()
+        massless_check = massless_comparison(problem, manoeuvre, settings, result, optimal)
+        replays.time += time.perf_counter() - begun
     status, message = solve_status(result, verification, weighted)
     return OptimizationReport(
         **report,
@@ -181,6 +189,7 @@ def optimize(
         timing=_timing(started, rounds, replays.time),
         tether_replay=tether_replay,
         tether_check=tether_check,
+        massless_check=massless_check,
     )
 
 

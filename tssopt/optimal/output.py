@@ -141,13 +141,14 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
             "largest_error_at": kept.get("largest_error_at"),
         },
         "tether_check": _tether_check_summary(report.tether_check, problem),
+        "massless_check": _tether_check_summary(report.massless_check, problem),
         "problem": problem.echo(),
     }
 
 
 def _tether_check_summary(check: dict, problem: Problem) -> dict | None:
-    """The replay on the tethers with their mass, with the tethers' mass and the actuators'
-    peaks in SI units too (None when the solve made none)."""
+    """A replay on the other tether model (with mass, or massless), with the tethers' mass
+    and the actuators' peaks in SI units too (None when the solve made none)."""
     if not check:
         return None
     summary = dict(check)
@@ -260,28 +261,18 @@ def _actuator_lines(actuators: dict) -> list[str]:
     return lines
 
 
-def _tether_check_lines(check: dict | None) -> list[str]:
-    """report.md's replay on the tethers with their mass, beside the massless replay."""
-    if check is None:
-        return []
-    model = check["model"]
-    words = ", ".join(
+def _model_words(model: dict) -> str:
+    return ", ".join(
         f"{kind} {count} ({mass:.3g} kg deployed at most)"
         for kind, count, mass in zip(
             model["tether"], model["elements"], model["tether_mass_kg"], strict=True
         )
     )
-    lines = [
-        "",
-        f"## On the tethers with their mass ({words})",
-        "",
-        "The optimum's profile and gains replayed on the tethers with their mass "
-        "(tether_replay.csv), beside its replay on the massless model it was designed on. "
-        f"Constraints hold: {check['constraints_hold']}.",
-        "",
-        "| quantity | with mass | massless | difference |",
-        "|---|---|---|---|",
-    ]
+
+
+def _comparison_rows(check: dict) -> list[str]:
+    """The with-mass / massless table of a replay on the other tether model."""
+    lines = ["| quantity | with mass | massless | difference |", "|---|---|---|---|"]
     for group, rows in check["against_massless"].items():
         for name, row in rows.items():
             if "difference" in row:
@@ -298,12 +289,46 @@ def _tether_check_lines(check: dict | None) -> list[str]:
             f"| {label} [{entry['si_unit']}] | {entry['resimulated_si']:.3g} | "
             f"{entry['massless_si']:.3g} | limit {'—' if limit is None else f'{limit:.3g}'} |"
         )
+    return lines
+
+
+def _tether_check_lines(check: dict | None) -> list[str]:
+    """report.md's replay on the tethers with their mass, beside the massless replay."""
+    if check is None:
+        return []
+    lines = [
+        "",
+        f"## On the tethers with their mass ({_model_words(check['model'])})",
+        "",
+        "The optimum's profile and gains replayed on the tethers with their mass "
+        "(tether_replay.csv), beside its replay on the massless model it was designed on. "
+        f"Constraints hold: {check['constraints_hold']}.",
+        "",
+        *_comparison_rows(check),
+        "",
+    ]
     for name, entry in check["constraints"].items():
         lines.append(
             f"- {name}: smallest slack {entry['min_slack']:.3g} (tolerance "
             f"{entry['tolerance']:.1g}): {'holds' if entry['holds'] else 'VIOLATED'}"
         )
     return lines
+
+
+def _massless_check_lines(check: dict | None) -> list[str]:
+    """report.md's replay of a design made with the tethers' mass on massless tethers."""
+    if check is None:
+        return []
+    return [
+        "",
+        f"## What the paper's massless model says of this design ({_model_words(check['model'])})",
+        "",
+        "The optimum, designed on the tethers with their mass, replayed on massless tethers "
+        f"(the same profile, gains and feedback; {check['massless_status']}): where the "
+        "two columns agree, the cheaper model would have been enough.",
+        "",
+        *_comparison_rows(check),
+    ]
 
 
 def _mode_lines(modes: dict) -> list[str]:
@@ -407,6 +432,7 @@ def _report_markdown(
         )
     lines += _mode_lines(verification.get("modes", {}))
     lines += _tether_check_lines(summary["tether_check"])
+    lines += _massless_check_lines(summary["massless_check"])
     lines += ["", "## Mesh", ""]
     for number, entry in enumerate(report.rounds, start=1):
         raised = entry.get("taut_backoff")

@@ -172,7 +172,9 @@ class _Rounds:
         settings = self.settings
         checked = time.perf_counter()
         self.last_round = number >= settings.refine_rounds + self.backoffs
-        final = self.last_round or self.mesh.intervals >= settings.max_intervals
+        # At the interval limit a round can still follow on the same mesh, for gains held
+        # at their trust edge or a new damping condition (advance decides).
+        final = self.last_round
         # No round follows the last: its check runs alone, on both threads.
         local_ends, chain_ends = (
             (None, None) if final else _ends_or_none(result, self.manoeuvre, settings)
@@ -206,17 +208,20 @@ class _Rounds:
         following, cut, held = self._gain_conditions(result)
         resolved = errors.max() <= self.settings.refine_tolerance
         done = resolved and cut is None and not held
+        at_limit = self.mesh.intervals >= self.settings.max_intervals
+        stuck = at_limit and cut is None and not held  # a same-mesh round would change nothing
         backoff = None
-        if (done or final) and self.replay_of is not None and self.backoffs < BACKOFF_ROUNDS:
+        ending = done or final or stuck
+        if ending and self.replay_of is not None and self.backoffs < BACKOFF_ROUNDS:
             backoff = taut_backoff(self.replay_of(result), self.settings)
         if backoff is not None:  # the same mesh again, its taut floor raised
             self._raise_taut_floor(backoff, number)
         elif done:
             return False
-        elif final:
+        elif final or stuck:
             self._warn_at_the_limit(result, errors, resolved, cut, held)
             return False
-        if not resolved and backoff is None:  # a back-off round keeps the mesh
+        if not resolved and backoff is None and not at_limit:  # else the same mesh again
             settings = self.settings
             self.mesh = refine_mesh(
                 self.mesh,

@@ -6,6 +6,9 @@ profile and gains through the same feedback, on the problem's system with the te
 mass (:attr:`tssopt.problem.Problem.massive_system`) from the same initial motion (the
 tethers settled in the initial spin), checks the design's constraints on it (taut now
 every element) and puts its actuator peaks and metrics beside the design's own replay.
+A design made on the tethers with their mass is replayed the other way
+(:func:`massless_comparison`): on the paper's massless tethers, to say how far the
+cheaper model is off for it.
 """
 
 from __future__ import annotations
@@ -30,7 +33,12 @@ from tssopt.trajectory import Trajectory
 if TYPE_CHECKING:
     from tssopt.problem import Problem
 
-__all__ = ["tether_verification", "tether_warnings", "wants_tether_verification"]
+__all__ = [
+    "massless_comparison",
+    "tether_verification",
+    "tether_warnings",
+    "wants_tether_verification",
+]
 
 
 def wants_tether_verification(problem: Problem, settings: OcpSettings) -> bool:
@@ -99,6 +107,59 @@ def tether_verification(
         "constraints_hold": all(check["holds"] for check in checks.values()),
         "actuators": actuators,
         "against_massless": mass_effect(trajectory_metrics(run), trajectory_metrics(design_replay)),
+    }
+
+
+def massless_comparison(
+    problem: Problem,
+    manoeuvre: Manoeuvre,
+    settings: OcpSettings,
+    result: CollocationResult,
+    design_replay: Trajectory,
+) -> dict:
+    """How far the paper's massless model is off for a design made on tethers with mass.
+
+    The optimum's profile and gains replayed on the problem's system with massless tethers
+    (the same feedback, the same initial spin), beside the design's own replay:
+    ``against_massless`` (:func:`tssopt.tether_report.mass_effect`: final spin, peak
+    attitude, least strain) and ``actuators`` (each peak with mass and without).
+    """
+    system = problem.system.massless(formulation="auto")
+    start = problem.initial_state(separation_rates=manoeuvre.initial_rates, system=system)
+    massless = dataclasses.replace(
+        manoeuvre, system=system, initial_state=start, baseline_state=start
+    )
+    run = simulate(
+        system,
+        start,
+        design_replay.theta,
+        inputs=optimal_inputs(manoeuvre, result),
+        options=problem.options,
+    )
+    without = actuator_peaks(run, massless, settings, result.gains, result.window)
+    with_mass = actuator_peaks(design_replay, manoeuvre, settings, result.gains, result.window)
+    actuators = {
+        name: {
+            "resimulated": with_mass[name]["peak"],
+            "massless": without[name]["peak"],
+            "theta": with_mass[name]["theta"],
+            "limit": getattr(settings, LIMITS[name][0]),
+        }
+        for name in LIMITS
+    }
+    lengths = np.maximum(manoeuvre.start_lengths, manoeuvre.final_lengths)
+    design_system = manoeuvre.system
+    return {
+        "what": "the optimum, designed on the tethers with their mass, replayed on the "
+        "paper's massless tethers: how far the massless model is off for it",
+        "model": {
+            "tether": [kind for kind, _, _ in design_system.tether_discretisation],
+            "elements": [count for _, count, _ in design_system.tether_discretisation],
+            "tether_mass": [float(m) for m in design_system.tether_mass(lengths)],
+        },
+        "massless_status": run.status,
+        "actuators": actuators,
+        "against_massless": mass_effect(trajectory_metrics(design_replay), trajectory_metrics(run)),
     }
 
 

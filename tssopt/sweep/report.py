@@ -92,11 +92,22 @@ def _panels(count: int):
     columns = min(3, count)
     rows = math.ceil(count / columns)
     figure, axes = plt.subplots(
-        rows, columns, figsize=(4.2 * columns, 3.0 * rows), constrained_layout=True, squeeze=False
+        rows,
+        columns,
+        figsize=(4.2 * columns + 1.5, 3.0 * rows),
+        layout="constrained",
+        squeeze=False,
     )
     for axis in axes.flat[count:]:
         axis.set_visible(False)
     return figure, list(axes.flat[:count])
+
+
+def _outside_legend(figure, axis) -> None:
+    """One legend for the figure, outside the data (the designs share their colours)."""
+    handles, labels = axis.get_legend_handles_labels()
+    if handles:
+        figure.legend(handles, labels, loc="outside right upper", fontsize=7, frameon=False)
 
 
 def _save(figure, path: Path) -> Path:
@@ -121,11 +132,11 @@ def _line_plot(sweep: Sweep, rows, directory: Path, names: list[str]) -> Path:
                 floor = np.nanmin(y) if np.isfinite(y).any() else 0.0
                 shown = np.where(np.isfinite(y[failed]), y[failed], floor)
                 axis.plot(x[failed], shown, "x", color="red")
-        axis.set_xlabel(key)
-        axis.set_title(name, fontsize=9)
+        axis.set_xlabel(key, fontsize=8)
+        axis.set_ylabel(name, fontsize=8)  # a metric's name carries its unit (docs/sweep.md)
         axis.grid(True, lw=0.3)
-        if sweep.designs:
-            axis.legend(fontsize=7)
+    if sweep.designs:
+        _outside_legend(figure, axes[0])
     figure.suptitle(f"{sweep.name}: metrics over {key} (x: failed point)", fontsize=10)
     return _save(figure, directory / "grid.png")
 
@@ -159,7 +170,7 @@ def _heat_maps(sweep: Sweep, rows, directory: Path, names: list[str]) -> Path:
         axis.set_xlabel(first, fontsize=8)
         axis.set_ylabel(second, fontsize=8)
         axis.set_title(name, fontsize=9)
-        figure.colorbar(image, ax=axis)
+        figure.colorbar(image, ax=axis, label=name)
     figure.suptitle(f"{sweep.name} (—: no value, the point failed)", fontsize=10)
     return _save(figure, directory / "heatmap.png")
 
@@ -178,10 +189,10 @@ def _histograms(sweep: Sweep, rows, directory: Path, names: list[str]) -> Path:
         for label, group in _groups(sweep, rows).items():
             data = _numeric(group, name)
             axis.hist(data[np.isfinite(data)], bins=edges, alpha=0.55, label=label or name)
-        axis.set_title(name, fontsize=9)
-        axis.set_ylabel("points")
-        if sweep.designs:
-            axis.legend(fontsize=7)
+        axis.set_xlabel(name, fontsize=8)
+        axis.set_ylabel("points", fontsize=8)
+    if sweep.designs:
+        _outside_legend(figure, axes[0])
     figure.suptitle(f"{sweep.name}: distributions over {len(rows)} points", fontsize=10)
     return _save(figure, directory / "histograms.png")
 
@@ -192,7 +203,7 @@ def _event_plot(sweep: Sweep, events: list[dict], directory: Path) -> Path:
     names = list(dict.fromkeys(e["event"] for e in events))
     labels = list(dict.fromkeys(e["design"] for e in events))
     figure, axis = plt.subplots(
-        figsize=(max(4.5, 1.3 * len(names) * len(labels)), 3.2), constrained_layout=True
+        figsize=(max(4.5, 1.3 * len(names) * len(labels)) + 1.5, 3.2), layout="constrained"
     )
     width = 0.8 / len(labels)
     for k, label in enumerate(labels):
@@ -213,7 +224,7 @@ def _event_plot(sweep: Sweep, events: list[dict], directory: Path) -> Path:
     axis.set_xticks(np.arange(len(names)) + 0.4 - width / 2, names)
     axis.set_ylim(0, 1)
     axis.set_ylabel(f"probability ({CONFIDENCE:.0%} interval)")
-    axis.legend(fontsize=7)
+    _outside_legend(figure, axis)
     return _save(figure, directory / "events.png")
 
 
