@@ -512,6 +512,18 @@ def test_a_back_off_that_does_not_help_stops_after_two_rounds_and_says_so(monkey
     assert f"raised by up to {2 * step:.3g} above 1e-06 in 2 rounds" in warning
 
 
+def _coarse_dyneema_design(out: Path, *model: str) -> dict:
+    """Fig. 5 (ideal mechanism) on its Dyneema line's density, 40 intervals, one round."""
+    sets = [
+        "optimize.mesh.intervals=40",
+        "optimize.refine.rounds=0",
+        "system.tether_density=2.3255e-5",
+        *model,
+    ]
+    assert solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={item}" for item in sets]) in (0, 1)
+    return summary_of(out)
+
+
 def test_a_massless_design_is_replayed_on_its_tether_with_mass(tmp_path):
     """A file that states the tether's density (Fig. 5's Dyneema line, 0.58 kg) but designs
     on the massless model: the solve replays the optimum on the tether with its mass too
@@ -520,15 +532,7 @@ def test_a_massless_design_is_replayed_on_its_tether_with_mass(tmp_path):
     bend at the start) and the spin after the retrieval is 0.5 % lower (the tether's own
     momentum)."""
     out = tmp_path / "out"
-    sets = [
-        "optimize.mesh.intervals=40",
-        "optimize.refine.rounds=0",
-        "system.tether_density=2.3255e-5",
-        "model.tether=massless",
-        "model.elements=4",
-    ]
-    assert solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={item}" for item in sets]) in (0, 1)
-    summary = summary_of(out)
+    summary = _coarse_dyneema_design(out, "model.tether=massless", "model.elements=4")
     check = summary["tether_check"]
     assert check["model"]["tether"] == ["beads"] and check["model"]["elements"] == [4]
     assert check["model"]["tether_mass_kg"][0] == pytest.approx(0.581, rel=1e-3)
@@ -565,14 +569,7 @@ def test_a_design_on_the_tether_with_mass_says_how_far_the_massless_model_is_off
     spin after the retrieval is higher, by about 0.5 %) and the satellites' turn to the
     tether's bowed ends (its χ peak is smaller)."""
     out = tmp_path / "out"
-    sets = [
-        "optimize.mesh.intervals=40",
-        "optimize.refine.rounds=0",
-        "system.tether_density=2.3255e-5",
-        "model.elements=2",
-    ]
-    assert solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={item}" for item in sets]) in (0, 1)
-    summary = summary_of(out)
+    summary = _coarse_dyneema_design(out, "model.elements=2")
     assert summary["tether_check"] is None  # designed with the mass: nothing to verify on it
     check = summary["massless_check"]
     assert check["massless_status"] == "success"
@@ -610,3 +607,19 @@ def test_at_the_interval_limit_gains_on_their_trust_edge_take_another_round_on_t
     rounds = summary_of(out)["ipopt"]["rounds"]
     assert len(rounds) >= 2
     assert len({entry["intervals"] for entry in rounds}) == 1
+
+
+def test_the_point_functions_know_how_many_elements_a_tether_has():
+    """Two designs in one process on tethers of the same density and other element counts
+    get point functions of their own size (they shared one before: a 30-state design was
+    handed a 42-state function)."""
+    from tssopt.optimal.physics import point_function
+
+    sizes = []
+    for elements in (2, 3):
+        problem = load_problem(
+            IDEAL_FIG5, ["system.tether_density=2.3255e-5", f"model.elements={elements}"]
+        )
+        manoeuvre = manoeuvre_of(problem, problem.optimize)
+        sizes.append(point_function(manoeuvre, problem.optimize).size1_in(1))
+    assert sizes[1] - sizes[0] == 6  # one more bead: three coordinates and their rates

@@ -248,6 +248,7 @@ def point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
     :func:`_actuators` (per attachment point, near and far end of each tether in turn).
     """
     key = (
+        manoeuvre.system.model_key,  # the structure: formulation, bodies, elements
         manoeuvre.system.vector().tobytes(),
         manoeuvre.system.attachment_array.tobytes(),
         manoeuvre.offset_radius.tobytes(),

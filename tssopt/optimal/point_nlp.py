@@ -39,6 +39,7 @@ _NLP_POINT_FUNCTIONS = BoundedCache(16)
 
 def _nlp_point_key(manoeuvre: Manoeuvre, settings: OcpSettings) -> tuple:
     return (
+        manoeuvre.system.model_key,  # the structure: formulation, bodies, elements
         manoeuvre.system.vector().tobytes(),
         manoeuvre.system.attachment_array.tobytes(),
         manoeuvre.theta_start,

@@ -68,40 +68,16 @@ def tether_verification(
     (:func:`tssopt.tether_report.mass_effect`: final spin, peak attitude, least strain).
     """
     system = problem.massive_system
-    start = problem.initial_state(separation_rates=manoeuvre.initial_rates, system=system)
-    massive = dataclasses.replace(
-        manoeuvre, system=system, initial_state=start, baseline_state=start
-    )
-    run = simulate(
-        system,
-        start,
-        design_replay.theta,
-        inputs=optimal_inputs(manoeuvre, result),
-        options=problem.options,
-    )
-    with_mass = actuator_peaks(run, massive, settings, result.gains, result.window)
-    massless = actuator_peaks(design_replay, manoeuvre, settings, result.gains, result.window)
+    run, massive = _replay_on(system, problem, manoeuvre, result, design_replay)
+    actuators = _actuators(settings, result, (run, massive), (design_replay, manoeuvre))
     reserves = noise_reserves(result.gains, settings, manoeuvre.time_constant, system.eccentricity)
-    actuators = {}
-    for name in LIMITS:
-        actuators[name] = {
-            "resimulated": with_mass[name]["peak"],
-            "massless": massless[name]["peak"],
-            "theta": with_mass[name]["theta"],
-            "limit": getattr(settings, LIMITS[name][0]),
-        }
-        if name in reserves:
-            actuators[name]["noise_reserve"] = float(reserves[name])
+    for name in actuators.keys() & reserves.keys():
+        actuators[name]["noise_reserve"] = float(reserves[name])
     checks = replay_checks(run, massive, settings, result.window, actuators)
-    lengths = np.maximum(manoeuvre.start_lengths, manoeuvre.final_lengths)
     return run, {
         "what": "the optimum replayed on the tethers with their mass (tether_replay.csv), "
         "beside its replay on the massless model it was designed on",
-        "model": {
-            "tether": [kind for kind, _, _ in system.tether_discretisation],
-            "elements": [count for _, count, _ in system.tether_discretisation],
-            "tether_mass": [float(m) for m in system.tether_mass(lengths)],
-        },
+        "model": _model_words(system, manoeuvre),
         "resimulation_status": run.status,
         "constraints": checks,
         "constraints_hold": all(check["holds"] for check in checks.values()),
@@ -125,10 +101,21 @@ def massless_comparison(
     attitude, least strain) and ``actuators`` (each peak with mass and without).
     """
     system = problem.system.massless(formulation="auto")
+    run, massless = _replay_on(system, problem, manoeuvre, result, design_replay)
+    return {
+        "what": "the optimum, designed on the tethers with their mass, replayed on the "
+        "paper's massless tethers: how far the massless model is off for it",
+        "model": _model_words(manoeuvre.system, manoeuvre),
+        "massless_status": run.status,
+        "actuators": _actuators(settings, result, (design_replay, manoeuvre), (run, massless)),
+        "against_massless": mass_effect(trajectory_metrics(design_replay), trajectory_metrics(run)),
+    }
+
+
+def _replay_on(system, problem: Problem, manoeuvre: Manoeuvre, result, design_replay):
+    """(the optimum replayed on ``system`` from the same initial spin, the manoeuvre on it)."""
     start = problem.initial_state(separation_rates=manoeuvre.initial_rates, system=system)
-    massless = dataclasses.replace(
-        manoeuvre, system=system, initial_state=start, baseline_state=start
-    )
+    other = dataclasses.replace(manoeuvre, system=system, initial_state=start, baseline_state=start)
     run = simulate(
         system,
         start,
@@ -136,30 +123,33 @@ def massless_comparison(
         inputs=optimal_inputs(manoeuvre, result),
         options=problem.options,
     )
-    without = actuator_peaks(run, massless, settings, result.gains, result.window)
-    with_mass = actuator_peaks(design_replay, manoeuvre, settings, result.gains, result.window)
-    actuators = {
+    return run, other
+
+
+def _actuators(settings: OcpSettings, result, with_mass: tuple, massless: tuple) -> dict:
+    """Each limited quantity's peak on the tethers with mass and on the massless ones."""
+    peaks = {
+        side: actuator_peaks(run, manoeuvre, settings, result.gains, result.window)
+        for side, (run, manoeuvre) in (("with_mass", with_mass), ("massless", massless))
+    }
+    return {
         name: {
-            "resimulated": with_mass[name]["peak"],
-            "massless": without[name]["peak"],
-            "theta": with_mass[name]["theta"],
+            "resimulated": peaks["with_mass"][name]["peak"],
+            "massless": peaks["massless"][name]["peak"],
+            "theta": peaks["with_mass"][name]["theta"],
             "limit": getattr(settings, LIMITS[name][0]),
         }
         for name in LIMITS
     }
+
+
+def _model_words(system, manoeuvre: Manoeuvre) -> dict:
+    """The tethers with mass: representation, elements, the most mass deployed."""
     lengths = np.maximum(manoeuvre.start_lengths, manoeuvre.final_lengths)
-    design_system = manoeuvre.system
     return {
-        "what": "the optimum, designed on the tethers with their mass, replayed on the "
-        "paper's massless tethers: how far the massless model is off for it",
-        "model": {
-            "tether": [kind for kind, _, _ in design_system.tether_discretisation],
-            "elements": [count for _, count, _ in design_system.tether_discretisation],
-            "tether_mass": [float(m) for m in design_system.tether_mass(lengths)],
-        },
-        "massless_status": run.status,
-        "actuators": actuators,
-        "against_massless": mass_effect(trajectory_metrics(design_replay), trajectory_metrics(run)),
+        "tether": [kind for kind, _, _ in system.tether_discretisation],
+        "elements": [count for _, count, _ in system.tether_discretisation],
+        "tether_mass": [float(m) for m in system.tether_mass(lengths)],
     }
 
 
