@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
 
-matplotlib.use("Agg")
+if "ipykernel" not in sys.modules and "matplotlib.pyplot" not in sys.modules:
+    # Files, not windows: the command line and a sweep's workers draw off screen. A
+    # notebook keeps its own (inline) backend, so that its figures show.
+    matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -148,9 +152,9 @@ _PAPER_PANELS = (
     ("phi_1", "φ1 [deg]", True),
     ("gamma_1", "γ1 [deg]", True),
     ("eta_1", "η1 [deg]", True),
-    ("stretch_1", "Δl1", False),
-    ("dbeta_1", "β1'", False),
-    ("strain_1", "ε1", False),
+    ("stretch_1", "Δl1 [L_ref]", False),
+    ("dbeta_1", "β1' [rad/rad]", False),
+    ("strain_1", "ε1 [–]", False),
 )
 
 

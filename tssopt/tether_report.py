@@ -12,12 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 
+from tssopt.plotting import plt  # the one place that picks the backend
 from tssopt.trajectory import Trajectory
 
 __all__ = ["mass_effect", "plot_tether_shape", "shape_columns", "tether_shape"]
