@@ -355,25 +355,38 @@ def test_the_fallback_settings_flip_the_regularisation():
     assert "perturb_always_cd = no" in description
 
 
-@pytest.mark.slow
-def test_the_fallback_rescues_a_minimum_time_deployment_ipopt_cannot_start(tmp_path):
-    # Measured: deploy_min_time at |l0'| <= 3500 from β0' = 350 wanders (inf_du ~1e10) with
-    # the default regularisation; without it the round converges in 83 iterations.
+def test_the_fallback_takes_over_a_round_whose_first_attempt_fails(tmp_path, monkeypatch):
+    """The first attempt really fails (starved to 3 IPOPT iterations, with the default
+    regularisation): the fallback, IPOPT again with the other one (perturb_always_cd no),
+    solves the round, and the summary records both. (The minimum-time deployment this
+    was first measured on, deploy_min_time.yaml at |l0'| <= 3500 from β0' = 350, is
+    refused by its mechanism's 1300 N since the file states it, and without those limits
+    its first attempt now converges: 124 iterations.)"""
+    import dataclasses
+
+    from tssopt.optimal import rounds
+
+    real, regularisations = rounds.solve_collocation, []
+
+    def first_attempt_starved(manoeuvre, settings, mesh, guess, **options):
+        regularisation = str(settings.ipopt.get("perturb_always_cd", "yes"))
+        regularisations.append(regularisation)
+        if regularisation == "yes":
+            settings = dataclasses.replace(settings, ipopt={**settings.ipopt, "max_iter": 3})
+        return real(manoeuvre, settings, mesh, guess, **options)
+
+    monkeypatch.setattr(rounds, "solve_collocation", first_attempt_starved)
     out = tmp_path / "out"
-    sets = [
-        "optimize.constraints.max_rate=3500",
-        "initial.spin_rate=350",
-        "optimize.refine.rounds=0",
-        "optimize.solver.max_wall_time=40",
-    ]
-    code = solve(PROBLEMS / "deploy_min_time.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    sets = ["optimize.mesh.intervals=40", "optimize.refine.rounds=0"]
+    code = solve(IDEAL_FIG5, "-o", out, "-q", *[f"--set={s}" for s in sets])
     summary = summary_of(out)
+    assert regularisations == ["yes", "no"]
     (record,) = summary["ipopt"]["rounds"]
-    assert record["fallback"]["first_status"] == "Maximum_WallTime_Exceeded"
+    assert record["fallback"]["first_status"] == "Maximum_Iterations_Exceeded"
     assert record["status"] == "Solve_Succeeded"
-    assert code == 0 and summary["verification"]["constraints_hold"]
-    # As fast as the neighbouring limits' optimum (0.0936 orbit at β0' = 280 and 450).
-    assert summary["duration_orbits"]["optimal"] == pytest.approx(0.0937, abs=5e-4)
+    assert code == 0 and summary["status"] == "optimal"
+    assert summary["verification"]["constraints_hold"]
+    assert any("the fallback" in warning for warning in summary["warnings"])
 
 
 def test_a_failed_refinement_round_keeps_the_round_before_it(tmp_path, monkeypatch):

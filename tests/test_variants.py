@@ -18,7 +18,11 @@ NOT_YET: dict[str, str] = {}
 # Solved only with a wall-time limit per IPOPT call that hands over to the fallback. (v09
 # was, while its first attempt wandered for 400 iterations; since IPOPT's barrier is
 # judged by the KKT error it converges with its defaults: 147 iterations, 41 s.)
-WALL_LIMITED: set[str] = set()
+# v06's first attempt wanders since (measured 2026-12-22, and on the commit of 2026-12-21
+# as well; 81 iterations, 48 s when benchmarked on 2026-12-18): with the limit the
+# fallback solves it (337 + 92 iterations in round 1, objective 0.3531 as benchmarked,
+# 160 s); without it the suite waited more than 28 minutes.
+WALL_LIMITED: set[str] = {"v06_min_time_deploy"}
 
 
 @pytest.mark.parametrize("path", VARIANTS, ids=lambda p: p.stem)
