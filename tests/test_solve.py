@@ -611,12 +611,8 @@ def test_at_the_interval_limit_gains_on_their_trust_edge_take_another_round_on_t
         "optimize.refine.rounds=2",
         "optimize.refine.max_intervals=40",
     ]
-    assert solve(
-        PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets]
-    ) in (
-        0,
-        1,
-    )
+    code = solve(PROBLEMS / "retrieve_e005.yaml", "-o", out, "-q", *[f"--set={s}" for s in sets])
+    assert code in (0, 1)
     rounds = summary_of(out)["ipopt"]["rounds"]
     assert len(rounds) >= 2
     assert len({entry["intervals"] for entry in rounds}) == 1

@@ -77,7 +77,7 @@ def tether_verification(
     return run, {
         "what": "the optimum replayed on the tethers with their mass (tether_replay.csv), "
         "beside its replay on the massless model it was designed on",
-        "model": _model_words(system, manoeuvre),
+        "model": _tether_model(system, manoeuvre),
         "resimulation_status": run.status,
         "constraints": checks,
         "constraints_hold": all(check["holds"] for check in checks.values()),
@@ -105,7 +105,7 @@ def massless_comparison(
     return {
         "what": "the optimum, designed on the tethers with their mass, replayed on the "
         "paper's massless tethers: how far the massless model is off for it",
-        "model": _model_words(manoeuvre.system, manoeuvre),
+        "model": _tether_model(manoeuvre.system, manoeuvre),
         "massless_status": run.status,
         "actuators": _actuators(settings, result, (design_replay, manoeuvre), (run, massless)),
         "against_massless": mass_effect(trajectory_metrics(design_replay), trajectory_metrics(run)),
@@ -143,7 +143,7 @@ def _actuators(settings: OcpSettings, result, with_mass: tuple, massless: tuple)
     }
 
 
-def _model_words(system, manoeuvre: Manoeuvre) -> dict:
+def _tether_model(system, manoeuvre: Manoeuvre) -> dict:
     """The tethers with mass: representation, elements, the most mass deployed."""
     lengths = np.maximum(manoeuvre.start_lengths, manoeuvre.final_lengths)
     return {
