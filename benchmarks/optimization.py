@@ -40,6 +40,20 @@ TARGETS_S = {
 }
 
 
+def side_by_side(case: str, labels: tuple[str, str], first: list[dict], second: list) -> dict:
+    """Two sides' runs in turn, their medians and the ratio first / second pair by pair."""
+    ratios = [a["wall_s"] / b["wall_s"] for a, b in zip(first, second, strict=True)]
+    return {
+        "case": case,
+        labels[0]: first,
+        labels[1]: second,
+        f"{labels[0]}_median_s": statistics.median(r["wall_s"] for r in first),
+        f"{labels[1]}_median_s": statistics.median(r["wall_s"] for r in second),
+        "ratio_median": statistics.median(ratios),
+        "ratios": ratios,
+    }
+
+
 def solve_once(name: str, overrides: list[str], cache: str, code: str | None = None) -> dict:
     """One ``tssopt solve`` in a fresh process with the object cache ``cache``: wall time
     and the summary's own split; ``code`` runs the tssopt of another checkout (its

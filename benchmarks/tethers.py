@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from optimization import solve_once
+from optimization import side_by_side, solve_once
 
 HERE = Path(__file__).resolve().parent
 PROBLEMS = HERE.parent / "problems"
@@ -64,17 +64,8 @@ def simulate_once(name: str, overrides: list[str], cache: str) -> dict:
 
 
 def _side_by_side(case: str, massive: list[dict], massless: list[dict]) -> dict:
-    """Both sides' runs, their medians and the ratio taken pair by pair."""
-    ratios = [a["wall_s"] / b["wall_s"] for a, b in zip(massive, massless, strict=True)]
-    return {
-        "case": case,
-        "massive": massive,
-        "massless": massless,
-        "massive_median_s": statistics.median(r["wall_s"] for r in massive),
-        "massless_median_s": statistics.median(r["wall_s"] for r in massless),
-        "ratio_median": statistics.median(ratios),
-        "ratios": ratios,
-    }
+    """Both sides' runs, their medians and the ratio massive / massless pair by pair."""
+    return side_by_side(case, ("massive", "massless"), massive, massless)
 
 
 def simulate_pair(repeats: int) -> dict:

@@ -61,6 +61,13 @@ CONFIGURATIONS = {
         },
         "target_spin_rate": 10.0,
         "horizon": None,
+        "settle": 0.0,
+    },
+    "free duration and a settle window after it": {
+        "free_duration": True,
+        "weights": {"attitude": 1.0, "time": 1.0, "effort": 0.1, "residual": 1.0},
+        "horizon": None,
+        "settle": 0.05,  # orbits: the last of the three intervals
     },
 }
 
@@ -85,9 +92,16 @@ def test_assembled_derivatives_equal_casadi_ad(fig5, name, lagged):
     problem = load_problem(f"{PROBLEMS}/fig5.yaml", LAGGED) if lagged else fig5
     manoeuvre = manoeuvre_of(problem, settings)
     assert manoeuvre.mechanism_size == (4 if lagged else 0)
-    mesh = Mesh(breakpoints=np.linspace(0.0, 1.0, 4), end=3)
+    end = 2 if manoeuvre.settle else 3
+    breakpoints = np.linspace(0.0, 1.0, 4)
+    if manoeuvre.settle:  # the manoeuvre's end where the guess's window puts it
+        breakpoints[1:3] = np.array([0.5, 1.0]) * manoeuvre.duration / manoeuvre.horizon
+    mesh = Mesh(breakpoints=breakpoints, end=end)
     guess, _ = initial_guess("smooth", manoeuvre, settings, mesh, None)
     nlp = Transcription(manoeuvre, settings, mesh, guess)
+    if manoeuvre.settle:  # the last interval's points are the settle's: θ' = its length
+        coefficients = np.asarray(nlp.points.arguments[0])
+        np.testing.assert_allclose(coefficients[3, -3:], manoeuvre.settle / (1 - breakpoints[2]))
     rng = np.random.default_rng(0)
     w = nlp.w0 * (1 + 0.01 * rng.standard_normal(nlp.w0.size)) + 1e-3 * rng.standard_normal(
         nlp.w0.size

@@ -198,18 +198,17 @@ def test_minimum_time_deployment_is_shorter_than_the_papers(tmp_path):
     assert summary["verification"]["constraints"]["reel_power"]["holds"]
 
 
-@pytest.mark.slow
-def test_deploying_too_far_is_reported_infeasible_with_the_reason(tmp_path, capsys):
-    """200 -> 4000 from β0' = 280: angular momentum leaves β' ≈ 0.7 < 1.1·√3 (eq. 10)."""
+def test_deploying_too_far_is_refused_before_any_solve_with_the_reason(tmp_path, capsys):
+    """200 -> 4000 from β0' = 280: angular momentum leaves β' = -0.27 (eq. 10), less than
+    half of the 0.794 that keeps (1 + 0.1)√3|cos β| after the reel stops (eq. 12). Until
+    the refusal (issue 33) IPOPT searched for minutes and failed with the same reason."""
     out = tmp_path / "out"
     overrides = ["tethers.0.to=4000", "optimize.free=[profile]", "optimize.mesh.intervals=60"]
     code = solve(PROBLEMS / "deploy.yaml", "-o", out, "-q", *[f"--set={o}" for o in overrides])
-    assert code == 1
+    assert code == 2
     message = capsys.readouterr().err
-    assert "cannot keep spinning" in message and "θ =" in message
-    summary = summary_of(out)  # what it has is written
-    assert summary["status"] in ("infeasible", "failed")
-    assert "cannot keep spinning" in summary["message"]
+    assert "cannot keep spinning" in message and "beta' = -0.271" in message
+    assert not out.exists()  # refused before anything was computed
 
 
 @pytest.mark.parametrize(

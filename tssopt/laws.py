@@ -26,6 +26,7 @@ __all__ = [
     "LengthLaw",
     "PiecewiseCubicLaw",
     "PointLength",
+    "ReeledLaw",
     "SineLaw",
     "SmoothStepLaw",
     "TableLaw",
@@ -511,3 +512,85 @@ class PiecewiseCubicLaw:
         start, c, d = ca.vertsplit(table(clamped))
         inside = ca.logic_and(theta >= first, theta <= last)
         return ca.if_else(inside, c + (clamped - start) * d, 0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReeledLaw:
+    """What a reel makes of a length law it follows with a speed error and a lag.
+
+    l0'(θ) = k P'(θ - τ) for the command P, with P running at its initial rate v0 before
+    its start θ0: the length starts at the command's l_s (the state's), then
+    ``l0(θ) = l_s + k v0 (θ - θ0)`` until θ0 + τ and ``l_s + k (P(θ - τ) - l_s) + k v0 τ``
+    after; so it lags the command's changes of speed by τ, and its change of length is k
+    times the commanded one (it ends k v0 τ off). k and τ are parameters: one integrator
+    serves every k and τ of a sweep.
+
+    Parameters
+    ----------
+    law : LengthLaw
+        The command P.
+    start : float
+        θ0 [rad], where the command starts (the run's start).
+    rate_factor : float
+        k, the reel's speed over the commanded.
+    lag : float
+        τ [rad of θ], >= 0.
+    """
+
+    law: object
+    start: float
+    rate_factor: float = 1.0
+    lag: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.rate_factor) and self.rate_factor > 0):
+            raise ValueError(f"rate_factor = {self.rate_factor!r}: a reel's speed factor is > 0")
+        if not (math.isfinite(self.lag) and self.lag >= 0):
+            raise ValueError(f"lag = {self.lag!r}: a reel's lag is >= 0")
+
+    def _start_values(self) -> tuple[float, float]:
+        """(l_s, v0): the command at its start."""
+        point = ca.SX.sym("theta")
+        params = self.law.parameter_values()
+        length, rate = self.law.expression(point, ca.DM(params))
+        values = ca.Function("start", [point], [length, rate])(self.start)
+        return float(values[0]), float(values[1])
+
+    def parameter_values(self) -> np.ndarray:
+        start_length, start_rate = self._start_values()
+        own = [self.rate_factor, self.lag, self.start, start_length, start_rate]
+        return np.concatenate((np.asarray(self.law.parameter_values(), dtype=float), own))
+
+    def structure(self) -> Hashable:
+        return ("reeled", self.law.structure())
+
+    def _split(self, params):
+        count = np.asarray(self.law.parameter_values()).size
+        return params[:count], [params[count + k] for k in range(5)]
+
+    def expression(self, theta, params) -> tuple:
+        base, (factor, lag, start, start_length, start_rate) = self._split(params)
+        length, rate = self.law.expression(theta - lag, base)
+        early = theta < start + lag
+        return (
+            ca.if_else(
+                early,
+                start_length + factor * start_rate * (theta - start),
+                start_length + factor * (length - start_length) + factor * start_rate * lag,
+            ),
+            ca.if_else(early, factor * start_rate, factor * rate),
+        )
+
+    def acceleration_expression(self, theta, params):
+        base, (factor, lag, start, _, _) = self._split(params)
+        acceleration = length_acceleration(self.law, theta - lag, base)
+        return ca.if_else(theta < start + lag, 0, factor * acceleration)
+
+    def evaluate(self, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Numeric (l0, l0', l0") at θ."""
+        point, params = ca.SX.sym("theta"), ca.DM(self.parameter_values())
+        length, rate = self.expression(point, params)
+        acceleration = self.acceleration_expression(point, params)
+        function = ca.Function("reeled", [point], [length, rate, acceleration])
+        values = function.map(np.size(theta))(np.atleast_1d(np.asarray(theta, dtype=float)))
+        return tuple(np.asarray(value).ravel() for value in values)

@@ -14,6 +14,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from tssopt.control import GAINS, OFFSET_GAINS, TENSION_GAINS
 from tssopt.scales import ReferenceScales
 from tssopt.schema import OptimizeSpec, ProblemError
@@ -26,12 +28,46 @@ __all__ = [
     "GUESSES",
     "OBJECTIVE_TERMS",
     "OFFSET_GAINS",
+    "SCENARIO_FACTORS",
     "TENSION_GAINS",
+    "UNCERTAINTY_DEFAULTS",
     "OcpSettings",
     "OptimizationError",
     "default_gain_bounds",
     "settings_from_spec",
 ]
+
+SCENARIO_FACTORS = (
+    "EA",
+    "masses",
+    "inertias",
+    "tether_density",
+    "separation_rate",
+    "spin_rate",
+    "attitude_rates",
+    "reel_rate",
+    "reel_lag_s",
+)
+"""What a scenario of ``optimize.scenarios`` may change, each by a factor on the nominal:
+every tether's EA, every satellite's mass and inertia, every tether's mass per length, the
+initial separation rate, spin rate (β0') and attitude rates, the reel's speed over the
+commanded; and ``reel_lag_s``, the reel's lag behind the command [s] (not a factor)."""
+
+UNCERTAINTY_DEFAULTS = {
+    "EA": 0.1,
+    "tether_density": 0.05,
+    "separation_rate": 0.01,
+    "spin_rate": 0.01,
+    "attitude_rates": 1.0,
+    "reel_rate": 0.01,
+    "reel_lag_s": 0.05,
+}
+"""``optimize.uncertainty``'s defaults, each a relative ± on the nominal (docs/optimize.md):
+a polymer line's EA known to 10 % (load history, temperature, creep), its mass per length
+to 5 %, relative navigation's separation and spin rates to 1 % (the initial state is
+measured), the initial attitude rates from none to twice the nominal excitation, the
+reel's speed loop tracking the commanded speed to 1 %; and its lag, 0.05 s (a speed loop
+of about 3 Hz), one-sided, in seconds."""
 
 OBJECTIVE_TERMS = ("attitude", "peak", "residual", "effort", "offset_motion", "time", "spin")
 ANGLES = ("chi", "phi", "gamma", "eta")
@@ -147,6 +183,11 @@ class OcpSettings:
         default_factory=lambda: dict(DEFAULT_GAIN_BOUNDS)
     )
     horizon: float | None = None
+    settle: float | None = None
+    scenarios: tuple[Mapping[str, float], ...] = ()
+    scenario_objective: str = "mean"
+    uncertainty: Mapping[str, float] = field(default_factory=lambda: dict(UNCERTAINTY_DEFAULTS))
+    margins: bool = False
     intervals: int = 100
     degree: int = 3
     points: str = "radau"
@@ -173,6 +214,43 @@ class OcpSettings:
             if (name in OFFSET_GAINS and self.free_offset_gains)
             or (name in TENSION_GAINS and self.free_tension_gains)
         )
+
+    def _scenario_problems(self) -> list[str]:
+        """What is wrong with the scenarios, by key (``optimize.scenarios.cases[k].KEY``),
+        and with the uncertainty (``optimize.uncertainty.KEY``)."""
+        problems = []
+        for key, value in self.uncertainty.items():
+            where = f"optimize.uncertainty.{key}"
+            if key not in UNCERTAINTY_DEFAULTS:
+                allowed = ", ".join(UNCERTAINTY_DEFAULTS)
+                problems.append(f"{where}: unknown; the uncertainty's keys are {allowed}")
+            elif key in ("attitude_rates", "reel_lag_s"):
+                if not (math.isfinite(value) and value >= 0):
+                    unit = "s" if key == "reel_lag_s" else "(relative)"
+                    problems.append(f"{where}: {value!r} must be >= 0 {unit}")
+            elif not (math.isfinite(value) and 0 <= value < 1):
+                problems.append(f"{where}: {value!r} must be a relative error in [0, 1)")
+        for number, scenario in enumerate(self.scenarios):
+            for key, value in scenario.items():
+                where = f"optimize.scenarios.cases[{number}].{key}"
+                if key not in SCENARIO_FACTORS:
+                    allowed = ", ".join(SCENARIO_FACTORS)
+                    problems.append(f"{where}: unknown; a scenario's factors are {allowed}")
+                elif key == "reel_lag_s":
+                    if not (math.isfinite(value) and value >= 0):
+                        problems.append(f"{where}: {value!r} must be a lag >= 0 s")
+                elif not (math.isfinite(value) and value > 0):
+                    problems.append(f"{where}: {value!r} must be a factor > 0 on the nominal")
+        if self.scenario_objective not in ("mean", "worst"):
+            problems.append(
+                f"optimize.scenarios.objective: {self.scenario_objective!r}; allowed: mean, worst"
+            )
+        if self.scenarios and self.weights.get("peak"):
+            problems.append(
+                "optimize.objective.peak: not with scenarios (each scenario has its own peak); "
+                "weigh attitude instead"
+            )
+        return problems
 
     def problems(self) -> list[str]:
         """Every rule between the fields that these settings break, by file key."""
@@ -202,6 +280,15 @@ class OcpSettings:
             problems.append("optimize.target_spin_rate: required by the spin objective term")
         if self.weights.get("time") and not self.free_duration:
             problems.append("optimize.objective.time: needs 'duration' in optimize.free")
+        if self.settle is not None and not self.free_duration:
+            problems.append(
+                f"optimize.settle: {self.settle!r} orbits, but the duration is fixed: its "
+                "window runs on to optimize.horizon (settle is the window after a free "
+                "duration's manoeuvre)"
+            )
+        if self.settle is not None and not (math.isfinite(self.settle) and self.settle >= 0):
+            problems.append(f"optimize.settle: {self.settle!r} must be >= 0 orbits")
+        problems += self._scenario_problems()
         if self.free_duration and not self.free_profile:
             problems.append(
                 "optimize.free: a free duration needs a free profile (add 'profile' to free)"
@@ -356,7 +443,10 @@ def settings_from_spec(
             "tension_gains, duration"
         )
     if "duration" in free and spec.horizon is not None:
-        problems.append("optimize.horizon: with a free duration the window is the manoeuvre")
+        problems.append(
+            "optimize.horizon: with a free duration the window is the manoeuvre and its "
+            "settle (optimize.settle)"
+        )
     horizon = spec.horizon
     if horizon is None and "duration" not in free:
         horizon = orbits
@@ -396,6 +486,11 @@ def settings_from_spec(
             duration_bounds=(spec.duration.min, spec.duration.max),
             gain_bounds=gain_bounds,
             horizon=horizon,
+            settle=spec.settle,
+            scenarios=_scenarios(spec.scenarios, problems),
+            uncertainty=_uncertainty(spec.uncertainty),
+            margins=spec.uncertainty is not None and spec.uncertainty.design,
+            scenario_objective=spec.scenarios.objective if spec.scenarios else "mean",
             intervals=spec.mesh.intervals,
             degree=spec.mesh.degree,
             points=spec.mesh.points,
@@ -413,6 +508,42 @@ def settings_from_spec(
     if problems:
         raise ProblemError(problems)
     return settings
+
+
+def _uncertainty(spec) -> dict[str, float]:
+    """``optimize.uncertainty``'s relative errors, the defaults for keys it leaves out."""
+    stated = {} if spec is None else spec.model_dump(exclude={"design"}, exclude_none=True)
+    return {**UNCERTAINTY_DEFAULTS, **stated}
+
+
+def _scenarios(spec, problems: list[str]) -> tuple[dict[str, float], ...]:
+    """The scenarios of ``optimize.scenarios``: its cases, then its samples (seeded)."""
+    if spec is None:
+        return ()
+    cases = [dict(case) for case in spec.cases or ()]
+    if spec.cases is not None and not spec.cases:
+        problems.append("optimize.scenarios.cases: empty; give at least one scenario")
+    if spec.samples is not None:
+        unknown = sorted(set(spec.samples.parameters) - set(SCENARIO_FACTORS))
+        for key in unknown:
+            problems.append(
+                f"optimize.scenarios.samples.parameters.{key}: unknown; a scenario's factors "
+                f"are {', '.join(SCENARIO_FACTORS)}"
+            )
+        if not spec.samples.parameters:
+            problems.append("optimize.scenarios.samples.parameters: empty; give a distribution")
+        rng = np.random.default_rng(spec.samples.seed)
+        for _ in range(spec.samples.count):
+            case = {}
+            for key, distribution in spec.samples.parameters.items():
+                if distribution.distribution == "uniform":
+                    case[key] = float(rng.uniform(distribution.low, distribution.high))
+                else:
+                    case[key] = float(rng.normal(distribution.mean, distribution.std))
+            cases.append(case)
+    if spec.cases is None and spec.samples is None:
+        problems.append("optimize.scenarios: give cases (a list) or samples (distributions)")
+    return tuple(cases)
 
 
 # Keys of optimize.solver that tssopt reads itself; every other key is an IPOPT option.

@@ -23,7 +23,7 @@ from pydantic import ValidationError
 from tssopt.control import OFFSET_GAINS
 from tssopt.equilibrium import AttitudeRates, initial_state
 from tssopt.inputs import Inputs, control_gains, feedback_inputs
-from tssopt.laws import ConstantLength, SineLaw, TableLaw
+from tssopt.laws import ConstantLength, ReeledLaw, SineLaw, TableLaw
 from tssopt.ocp_settings import OcpSettings, settings_from_spec
 from tssopt.params import (
     TWO_PI,
@@ -81,6 +81,8 @@ class Problem:
         Initial χ', φ', γ', η'.
     separation_rate : str
         ``"law"`` (l_j' starts at the commanded l_j0') or ``"zero"``.
+    separation_factor : float
+        l_j' at the start over the law's (``initial.separation_factor``; 1: as commanded).
     theta_start : float
         Initial true anomaly [rad].
     orbits, samples_per_orbit : float, int
@@ -118,6 +120,7 @@ class Problem:
     samples_per_orbit: int
     options: IntegratorOptions
     spec: dict = field(repr=False)
+    separation_factor: float = 1.0
     source: Path | None = None
     optimize: OcpSettings | None = field(default=None, repr=False)
     base: Path | None = None
@@ -139,7 +142,8 @@ class Problem:
         """
         lengths, rates = self.inputs.commanded_lengths(self.theta_start)
         if separation_rates is None:
-            separation_rates = rates if self.separation_rate == "law" else 0.0
+            law = self.separation_factor * np.asarray(rates, dtype=float)
+            separation_rates = law if self.separation_rate == "law" else 0.0
         return initial_state(
             self.system if system is None else system,
             spin_rate=self.spin_rate,
@@ -177,6 +181,7 @@ class Problem:
                 "spin_rate": self.spin_rate,
                 "rates": vars(self.rates),
                 "separation_rate": self.separation_rate,
+                "separation_factor": self.separation_factor,
                 "theta_start": self.theta_start,
             },
             "simulate": {
@@ -207,6 +212,9 @@ class Problem:
 
 def _describe_law(law, metres_per_unit: float) -> dict:
     """A tether law in nondimensional units and in metres."""
+    if isinstance(law, ReeledLaw):
+        reel = {"rate_factor": law.rate_factor, "lag": law.lag}
+        return {**_describe_law(law.law, metres_per_unit), "reel": reel}
     if isinstance(law, ConstantLength):
         return {"law": "constant", "length": law.length, "length_m": law.length * metres_per_unit}
     if isinstance(law, SineLaw):
@@ -395,6 +403,9 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
     system, massive_system = tether_system(spec, system, scales, tuple(laws), problems)
     if problems:
         raise ProblemError(problems)
+    laws = _reeled_laws(spec, laws, None if assumed else scales, problems)
+    if problems:
+        raise ProblemError(problems)
     inputs = _inputs(spec, system, tuple(laws), time_constant)
     optimize = None
     if spec.optimize is not None:
@@ -431,6 +442,7 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         spin_rate=spec.initial.spin_rate,
         rates=AttitudeRates(**spec.initial.rates.model_dump()),
         separation_rate=spec.initial.separation_rate,
+        separation_factor=spec.initial.separation_factor,
         theta_start=TWO_PI * settings.start,
         orbits=settings.orbits,
         samples_per_orbit=settings.samples_per_orbit,
@@ -584,6 +596,28 @@ def _table_law(spec: TableSpec, where: str, unit: float, base: Path | None, prob
     except ValueError as error:
         problems.append(f"{where}: {error}")
         return None
+
+
+def _reeled_laws(spec: ProblemSpec, laws: list, scales, problems: list) -> list:
+    """The laws as the reels follow them (``control.reel``: speed factor and lag), or as
+    they are when the reels follow exactly."""
+    reel = spec.control.reel
+    if reel.lag is not None and reel.lag_s is not None:
+        problems.append("control.reel: give lag or lag_s, not both")
+        return laws
+    lag = reel.lag or 0.0
+    if reel.lag_s is not None:
+        if scales is None:
+            problems.append(
+                "control.reel.lag_s: needs the problem's scales (system.physical or "
+                "system.scales); or give lag (τΩ)"
+            )
+            return laws
+        lag = reel.lag_s * scales.rate
+    if reel.rate_factor == 1.0 and lag == 0.0:
+        return laws
+    start = TWO_PI * spec.simulate.start
+    return [ReeledLaw(law=law, start=start, rate_factor=reel.rate_factor, lag=lag) for law in laws]
 
 
 def _time_constant(offset, scales, problems: list) -> float:

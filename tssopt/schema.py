@@ -212,6 +212,9 @@ class InitialSpec(_Spec):
     spin_rate: Number
     rates: RatesSpec = RatesSpec()
     separation_rate: Literal["law", "zero"] = "law"
+    # The satellites' true separation rate over the law's (a measured state's error): a
+    # sweep's Monte Carlo draws it; tssopt solve designs from the state it gives.
+    separation_factor: Number = Field(default=1.0, gt=0)
 
 
 class SineSpec(_Spec):
@@ -254,9 +257,19 @@ class TensionGainsSpec(_Spec):
     nu_l: Number = Field(default=0.0, ge=0)
 
 
+class ReelSpec(_Spec):
+    """How the reels follow the tethers' length laws (docs/problem-files.md): their speed
+    over the commanded and their lag (nondimensional τΩ, or in seconds)."""
+
+    rate_factor: Number = Field(default=1.0, gt=0)
+    lag: Number | None = Field(default=None, ge=0)
+    lag_s: Number | None = Field(default=None, ge=0)
+
+
 class ControlSpec(_Spec):
     offset: OffsetGainsSpec = OffsetGainsSpec()
     tension: TensionGainsSpec = TensionGainsSpec()
+    reel: ReelSpec = ReelSpec()
 
 
 class SimulateSpec(_Spec):
@@ -341,6 +354,53 @@ class AttitudeWeightsSpec(_Spec):
     eta: Number = Field(default=1.0, ge=0)
 
 
+class ScenarioUniformSpec(_Spec):
+    distribution: Literal["uniform"]
+    low: Number = Field(gt=0)
+    high: Number = Field(gt=0)
+
+
+class ScenarioNormalSpec(_Spec):
+    distribution: Literal["normal"]
+    mean: Number = Field(gt=0)
+    std: Number = Field(gt=0)
+
+
+ScenarioDistribution = Annotated[
+    ScenarioUniformSpec | ScenarioNormalSpec, Field(discriminator="distribution")
+]
+
+
+class ScenarioSamplesSpec(_Spec):
+    count: int = Field(ge=1, le=64)
+    seed: int = 0
+    parameters: dict[str, ScenarioDistribution]
+
+
+class ScenariosSpec(_Spec):
+    """``optimize.scenarios``: the systems a robust design must fly besides the nominal
+    (factors on its parameters; docs/optimize.md "Robust designs")."""
+
+    cases: list[dict[str, Number]] | None = None
+    samples: ScenarioSamplesSpec | None = None
+    objective: Literal["mean", "worst"] = "mean"
+
+
+class UncertaintySpec(_Spec):
+    """``optimize.uncertainty``: relative ± errors of what is not known before flight;
+    the verification replays their corners, and ``design`` keeps every constraint in
+    them (docs/optimize.md "Margins")."""
+
+    EA: Number | None = Field(default=None, ge=0, lt=1)
+    tether_density: Number | None = Field(default=None, ge=0, lt=1)
+    separation_rate: Number | None = Field(default=None, ge=0, lt=1)
+    spin_rate: Number | None = Field(default=None, ge=0, lt=1)
+    attitude_rates: Number | None = Field(default=None, ge=0)
+    reel_rate: Number | None = Field(default=None, ge=0, lt=1)
+    reel_lag_s: Number | None = Field(default=None, ge=0)
+    design: bool = True
+
+
 class OptimizeSpec(_Spec):
     """The ``optimize:`` section (``tssopt solve``); see docs/optimize.md."""
 
@@ -353,6 +413,11 @@ class OptimizeSpec(_Spec):
     duration: DurationSpec = DurationSpec()
     gains: dict[str, Bounds] = Field(default_factory=dict)
     horizon: Number | None = Field(default=None, gt=0)
+    # With a free duration: the window after the reel stops [orbits] (None: the default
+    # of tssopt.optimal.manoeuvre.settle_window; 0: none).
+    settle: Number | None = Field(default=None, ge=0)
+    scenarios: ScenariosSpec | None = None
+    uncertainty: UncertaintySpec | None = None
     mesh: MeshSpec = MeshSpec()
     refine: RefineSpec = RefineSpec()
     guess: str = "smooth"

@@ -31,8 +31,8 @@ import numpy as np
 from tssopt.ocp_settings import GUESSES, OcpSettings, OptimizationError
 from tssopt.optimal.continuation import collocation_trajectory, optimal_inputs
 from tssopt.optimal.grid import initial_mesh
-from tssopt.optimal.guess import initial_guess
-from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_screen
+from tssopt.optimal.guess import initial_guess, scenario_guesses
+from tssopt.optimal.manoeuvre import Manoeuvre, manoeuvre_of, spin_refusal, spin_screen
 from tssopt.optimal.messages import (
     backoff_warnings,
     damping_warnings,
@@ -43,6 +43,12 @@ from tssopt.optimal.modes import least_damped_of_run
 from tssopt.optimal.nlp import CollocationResult
 from tssopt.optimal.refinement import prefetch_interval_integrator
 from tssopt.optimal.rounds import solve_rounds
+from tssopt.optimal.scenarios import (
+    corner_manoeuvres,
+    margin_summary,
+    scenario_checks,
+    scenario_manoeuvres,
+)
 from tssopt.optimal.screens import initial_state_refusals, reel_refusals, start_damping_screen
 from tssopt.optimal.terms import (
     actuator_peaks,
@@ -115,8 +121,10 @@ def optimize(
     settings = settings if settings is not None else problem.optimize
     if settings is None:
         raise OptimizationError("optimize: the problem file has no optimize section")
-    manoeuvre = manoeuvre_of(problem, settings)
-    _refuse(reel_refusals(manoeuvre, settings))
+    manoeuvre = scenario_manoeuvres(problem, manoeuvre_of(problem, settings), settings)
+    _refuse(reel_refusals(manoeuvre, settings) + _spin_refusals(manoeuvre, settings))
+    if manoeuvre.settle:
+        log(f"settle: {manoeuvre.settle / TWO_PI:.3g} orbit after the reel stops")
     prefetch_interval_integrator(manoeuvre, settings)  # compiles beside what follows
     grid = _comparison_grid(problem, manoeuvre)
     baseline, baseline_terms = _baseline(problem, manoeuvre, settings, grid, log)
@@ -126,6 +134,9 @@ def optimize(
     source = guess if guess in GUESSES else "file's"
     log(f"initial guess: IDAS run of the {source} profile on {mesh.intervals} intervals")
     first, _ = initial_guess(guess, manoeuvre, settings, mesh, reference)
+    if manoeuvre.scenarios:
+        log(f"robust design: {len(manoeuvre.scenarios)} scenarios beside the nominal")
+        first["scenarios"] = scenario_guesses(guess, manoeuvre, settings, mesh, reference)
     warnings = _screen_warnings(problem, manoeuvre, settings, baseline, log)
     replays = _Replays(problem, manoeuvre, settings, grid, log)
     outcome = solve_rounds(
@@ -138,6 +149,8 @@ def optimize(
         log("interrupted: writing IPOPT's last iterate, not verified")
         return _interrupted(report, baseline_terms, _timing(started, rounds, 0.0))
     collocation, optimal, verification = replays.of(result)
+    verification.update(_scenario_verification(problem, manoeuvre, settings, result, optimal, log))
+    replays.time += verification.pop("time_s")
     terms = {
         "optimal_collocation": dict(result.objective_terms),
         "optimal": trajectory_terms(
@@ -217,6 +230,41 @@ def _baseline(problem, manoeuvre, settings, grid, log) -> tuple[Trajectory, dict
     return baseline, terms
 
 
+def _scenario_verification(problem, manoeuvre, settings, result, optimal, log) -> dict:
+    """Replays of the design on its scenarios and on the uncertainty's corners: every
+    constraint's smallest slack in each, and the margins' summary (``time_s`` their cost)."""
+    begun = time.perf_counter()
+    out = {}
+    stated = [other for other in manoeuvre.scenarios if not other.margin]
+    margins = [other for other in manoeuvre.scenarios if other.margin]
+    if not margins:  # not designed with margins: the corners are checked all the same
+        margins = list(corner_manoeuvres(problem, manoeuvre, settings))
+    theta = optimal.theta
+    if stated:
+        log(f"verification: replaying the design on its {len(stated)} scenarios")
+        checks = scenario_checks(stated, settings, result, theta, problem.options)
+        out["scenarios"] = checks
+        out["scenarios_hold"] = all(check["constraints_hold"] for check in checks)
+    if margins:
+        log(f"verification: replaying the design on the uncertainty's {len(margins)} corners")
+        checks = scenario_checks(margins, settings, result, theta, problem.options)
+        out["margins"] = {
+            "uncertainty": dict(settings.uncertainty),
+            "designed": settings.margins,
+            "corners": checks,
+            **margin_summary(checks),
+        }
+        if settings.margins:
+            out["scenarios_hold"] = out.get("scenarios_hold", True) and out["margins"]["holds"]
+    out["time_s"] = time.perf_counter() - begun
+    return out
+
+
+def _spin_refusals(manoeuvre: Manoeuvre, settings: OcpSettings) -> list[str]:
+    refusal = spin_refusal(manoeuvre, settings)
+    return [] if refusal is None else [refusal]
+
+
 def _screen_warnings(problem, manoeuvre, settings, baseline, log) -> list[str]:
     """What the angular-momentum and start-damping screens warn of before the solve."""
     warnings = []
@@ -247,8 +295,15 @@ class _Replays:
         begun = time.perf_counter()
         self.replay = _replay(self.problem, self.manoeuvre, self.settings, candidate, self.grid)
         self.result = candidate
+        verification = self.replay[2]
+        if self.manoeuvre.scenarios:  # a robust design: the taut back-off sees them all
+            theta, options = self.replay[1].theta, self.problem.options
+            verification = dict(verification)
+            verification["scenario_replays"] = scenario_checks(
+                self.manoeuvre.scenarios, self.settings, candidate, theta, options
+            )
         self.time += time.perf_counter() - begun
-        return self.replay[2]
+        return verification
 
     def of(self, result: CollocationResult) -> tuple[Trajectory, Trajectory, dict]:
         """(collocation, replay, verification) of ``result``, replayed if not yet."""

@@ -18,7 +18,7 @@ import numpy as np
 from tssopt.ocp_settings import OcpSettings
 from tssopt.optimal.manoeuvre import Manoeuvre
 
-__all__ = ["CollocationGrid", "Mesh", "initial_mesh"]
+__all__ = ["CollocationGrid", "Mesh", "TimeMap", "initial_mesh"]
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,78 @@ class Mesh:
     @property
     def widths(self) -> np.ndarray:
         return np.diff(self.breakpoints)
+
+
+@dataclass(frozen=True)
+class TimeMap:
+    """θ(s) of the normalised window s ∈ [0, 1]: one phase, or a manoeuvre and a settle.
+
+    s ∈ [0, ``split``] spans the first ``first`` radians (the manoeuvre of a free duration
+    T, or the whole window of a fixed one); s ∈ [``split``, 1] the ``settle`` radians after
+    the reel stops, a fixed length, so a free duration stretches only the first phase.
+    With ``settle = 0`` (``split = 1``) θ = θ_start + s · first, as the NLP always had it.
+    """
+
+    theta_start: float
+    first: float
+    settle: float = 0.0
+    split: float = 1.0
+
+    @property
+    def window(self) -> float:
+        """The window's length [rad]."""
+        return self.first + self.settle
+
+    def theta(self, places) -> np.ndarray:
+        """θ [rad] of places s in [0, 1]."""
+        places = np.asarray(places, dtype=float)
+        first = self.theta_start + places / self.split * self.first
+        if not self.settle:
+            return first
+        fraction = (places - self.split) / (1.0 - self.split)
+        return np.where(
+            places <= self.split, first, self.theta_start + self.first + fraction * self.settle
+        )
+
+    def places(self, theta) -> np.ndarray:
+        """s of θ (the inverse of :meth:`theta`)."""
+        elapsed = np.asarray(theta, dtype=float) - self.theta_start
+        first = elapsed / self.first * self.split
+        if not self.settle:
+            return first
+        after = self.split + (elapsed - self.first) / self.settle * (1.0 - self.split)
+        return np.where(elapsed <= self.first, first, after)
+
+    def __post_init__(self) -> None:
+        if self.settle and not 0.0 < self.split < 1.0:
+            raise ValueError(f"a settle window needs its split inside (0, 1), not {self.split!r}")
+
+    def interval_rates(self, mesh: Mesh) -> np.ndarray:
+        """dθ/ds [rad] on every interval of ``mesh`` (whose ``end`` is at ``split``)."""
+        rates = np.full(mesh.intervals, self.first / self.split)
+        if self.settle:
+            rates[mesh.end :] = self.settle / (1.0 - self.split)
+        return rates
+
+    def interval_widths(self, mesh: Mesh) -> np.ndarray:
+        """Every interval's length in θ [rad]."""
+        return mesh.widths * self.interval_rates(mesh)
+
+    def point_coefficients(self, mesh: Mesh, places, intervals) -> np.ndarray:
+        """(a, b, da, db) of points at ``places`` in ``intervals``: θ = θ_start + a T + b
+        and dθ/ds = da T + db, T the first phase's length (the NLP's free duration)."""
+        places = np.asarray(places, dtype=float)
+        if not self.settle:
+            zeros = np.zeros(places.size)
+            return np.vstack(
+                (places / self.split, zeros, np.full(places.size, 1.0 / self.split), zeros)
+            )
+        settling = np.asarray(intervals) >= mesh.end
+        a = np.where(settling, 1.0, places / self.split)
+        da = np.where(settling, 0.0, 1.0 / self.split)
+        b = np.where(settling, (places - self.split) / (1.0 - self.split) * self.settle, 0.0)
+        db = np.where(settling, self.settle / (1.0 - self.split), 0.0)
+        return np.vstack((a, b, da, db))
 
 
 @dataclass(frozen=True)

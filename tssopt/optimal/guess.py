@@ -10,6 +10,7 @@ scales from the model there.
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +32,7 @@ from tssopt.params import TWO_PI
 from tssopt.results import read_csv
 from tssopt.simulate import simulate
 
-__all__ = ["initial_guess", "make_guess", "warm_guess"]
+__all__ = ["initial_guess", "make_guess", "scenario_guesses", "warm_guess"]
 
 
 def make_guess(
@@ -218,10 +219,10 @@ def warm_guess(
     optimum's ``multipliers`` too, from which IPOPT starts its duals (Fig. 4's rounds
     2-5 then take 8, 6, 5, 6; Fig. 5's 3 each).
     """
-    window = result.window
-    theta = CollocationGrid.of(mesh, settings).theta(manoeuvre.theta_start, window)
+    time_map = result.time_map  # the refined mesh keeps the manoeuvre's end (its split)
+    theta = time_map.theta(CollocationGrid.of(mesh, settings).places)
     old = CollocationGrid.of(result.mesh, settings)
-    k, fraction = old.locate((theta - manoeuvre.theta_start) / window)
+    k, fraction = old.locate(time_map.places(theta))
     states = restarted_states(
         result, manoeuvre, settings, k, fraction, chained=True, chain_ends=chain_ends
     )
@@ -241,4 +242,17 @@ def warm_guess(
         reference_terms=reference_terms,
     )
     guess["multipliers"] = result.multipliers  # IPOPT starts from its duals as well
+    if manoeuvre.scenarios:  # a robust design: every scenario's motion, the same profile
+        guess["scenarios"] = [
+            warm_guess(replace(own, gains=result.gains), other, settings, mesh, reference_terms)
+            for own, other in zip(result.scenarios, manoeuvre.scenarios, strict=True)
+        ]
     return guess
+
+
+def scenario_guesses(kind, manoeuvre, settings, mesh, reference_terms) -> list[dict]:
+    """The initial guess of every scenario of a robust design (none for a nominal one)."""
+    return [
+        initial_guess(kind, other, settings, mesh, reference_terms)[0]
+        for other in manoeuvre.scenarios
+    ]

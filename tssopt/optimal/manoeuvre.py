@@ -7,6 +7,7 @@ momentum alone rules the spin constraint out (eqs. 9 and 10 for any n).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Mapping
@@ -16,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tssopt.inputs import Inputs, control_gains, feedback_inputs, offset_radii
-from tssopt.laws import SineLaw
+from tssopt.laws import ReeledLaw, SineLaw
 from tssopt.metrics import spin_threshold
 from tssopt.model import Layout
 from tssopt.models import ArrayModel, build
@@ -26,7 +27,14 @@ from tssopt.params import TWO_PI, SystemParameters
 if TYPE_CHECKING:
     from tssopt.problem import Problem
 
-__all__ = ["Manoeuvre", "manoeuvre_of", "predicted_final_spin_rate", "spin_screen"]
+__all__ = [
+    "Manoeuvre",
+    "manoeuvre_of",
+    "predicted_final_spin_rate",
+    "settle_window",
+    "spin_refusal",
+    "spin_screen",
+]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -61,6 +69,20 @@ class Manoeuvre:
     time_constant : float
         The offset mechanism's lag T̂ = T Ω (0: ideal); with a lag the NLP's state carries
         the (a, c) of every attachment point too (:attr:`n_states`).
+    settle : float
+        With a free duration, the window after the reel stops [rad] in which the
+        constraints still hold (:func:`settle_window`); ``horizon = duration + settle``.
+    scenarios : tuple of Manoeuvre
+        A robust design's other systems (:mod:`tssopt.optimal.scenarios`): the same
+        manoeuvre flown by each scenario's system from its initial state.
+    factors : mapping
+        Of a scenario: its factors on the nominal (empty for the nominal).
+    margin : bool
+        Of a scenario: a corner of ``optimize.uncertainty``, which the design must fly
+        (its constraints hold) but the objective does not count.
+    reel_rate, reel_lag : float
+        Of a scenario: the reel's speed over the commanded and its lag [rad of θ]
+        (:class:`~tssopt.laws.ReeledLaw`); 1 and 0 for the nominal.
     """
 
     system: SystemParameters
@@ -77,6 +99,12 @@ class Manoeuvre:
     initial_rates: np.ndarray
     saturation: float = 0.9
     time_constant: float = 0.0
+    settle: float = 0.0
+    scenarios: tuple = ()
+    factors: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    margin: bool = False
+    reel_rate: float = 1.0
+    reel_lag: float = 0.0
 
     @property
     def n_tethers(self) -> int:
@@ -139,6 +167,12 @@ class Manoeuvre:
 def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
     """The manoeuvre to optimise: the problem's sine laws, gains and initial spin."""
     laws = problem.inputs.lengths
+    if any(isinstance(law, ReeledLaw) for law in laws):
+        raise OptimizationError(
+            "control.reel: tssopt solve designs the command of a reel that follows it; "
+            "state the reel's errors in optimize.uncertainty (reel_rate, reel_lag_s) or "
+            "optimize.scenarios, and simulate or replay with control.reel"
+        )
     if not all(isinstance(law, SineLaw) for law in laws):
         raise OptimizationError(
             "tethers: tssopt solve needs a sine law on every tether (it defines the "
@@ -207,7 +241,7 @@ def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
         x0 = baseline_state.copy()
     else:
         x0 = problem.initial_state(separation_rates=rates)
-    return Manoeuvre(
+    manoeuvre = Manoeuvre(
         system=system,
         start_lengths=np.array([law.start_length for law in laws]),
         final_lengths=np.array([law.final_length for law in laws]),
@@ -223,6 +257,35 @@ def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
         saturation=saturation,
         time_constant=time_constant,
     )
+    if not settings.free_duration:
+        return manoeuvre
+    settle = settle_window(manoeuvre, settings)
+    return dataclasses.replace(manoeuvre, settle=settle, horizon=duration + settle)
+
+
+SETTLE_ORBITS = (0.1, 0.5)
+"""The default settle window's least and largest length [orbits] (:func:`settle_window`)."""
+
+
+def settle_window(manoeuvre: Manoeuvre, settings: OcpSettings) -> float:
+    """The window after a free duration's manoeuvre [rad]: ``optimize.settle``, or the default.
+
+    The default is 0.1 orbit (the attitude's and the tether's transients after the stop).
+    When angular momentum leaves the spin condition to the line's orientation at the stop
+    (:func:`spin_screen` warns: the predicted |β'_f| is below (1 + m)√3), it is the time
+    the line takes to turn half a revolution at that rate, so that it passes the local
+    vertical, where the condition asks the most, at most 0.5 orbit (a slower line is
+    refused or warned of). Above (1 + m)√3 the condition holds at every orientation
+    after the stop (eq. 12), and no half turn is needed to check it.
+    """
+    if settings.settle is not None:
+        return TWO_PI * settings.settle
+    least, most = (TWO_PI * orbits for orbits in SETTLE_ORBITS)
+    rate = abs(predicted_final_spin_rate(manoeuvre))
+    if settings.spin_margin is None or spin_screen(manoeuvre, settings) is None:
+        return least
+    half_turn = math.pi / rate if rate > 0 else math.inf
+    return float(min(max(half_turn, least), most))
 
 
 def predicted_final_spin_rate(manoeuvre: Manoeuvre) -> float:
@@ -274,16 +337,76 @@ def line_inertia(system: SystemParameters, lengths) -> float:
     return float(np.dot(masses, (positions - centre) ** 2) + tethers)
 
 
-def spin_screen(manoeuvre: Manoeuvre, settings: OcpSettings) -> str | None:
-    """A warning when angular momentum alone rules out the spin constraint at the end."""
+def _spin_needed(settings: OcpSettings) -> float:
+    """The least |β'| at the reel's stop that can keep the spin condition afterwards.
+
+    With the reel stopped (a rigid line, circular orbit) β'' + 3 sin β cos β = 0 keeps
+    C = β'² − 3 cos²β (eq. 12). The condition |β'| ≥ (1 + m) √3 |cos β| asks most at the
+    local vertical, where β'² = C + 3: it holds for ever iff C ≥ 3((1 + m)² − 1). C is
+    largest when the reel stops with the line horizontal (C = β'_f²), so |β'_f| below
+    √(3((1 + m)² − 1)) cannot keep it whatever the line's orientation at the stop.
+    """
+    margin = settings.spin_margin
+    return math.sqrt(3.0 * ((1.0 + margin) ** 2 - 1.0))
+
+
+SPIN_REFUSAL_FACTOR = 2.0
+"""A manoeuvre is refused when angular momentum leaves less than 1/2 of the least spin rate
+that can keep the spin condition (:func:`spin_refusal`): a margin for what the rigid-line
+estimate leaves out (strain, the satellites' inertia, the gravity-gradient torque during
+the manoeuvre, an eccentric orbit), four times in the integral C's units."""
+
+
+def spin_refusal(manoeuvre: Manoeuvre, settings: OcpSettings) -> str | None:
+    """Why angular momentum rules the spin condition out after the manoeuvre (or None).
+
+    Refused (before any solve) when the predicted |β'_f| is below 1/``SPIN_REFUSAL_FACTOR``
+    of :func:`_spin_needed`; nearer, :func:`spin_screen` warns and the solve tries.
+    """
     if settings.spin_margin is None:
         return None
     predicted = predicted_final_spin_rate(manoeuvre)
+    needed = _spin_needed(settings)
+    if SPIN_REFUSAL_FACTOR * abs(predicted) >= needed:
+        return None
+    return (
+        f"optimize.constraints.spin_margin = {settings.spin_margin:g}: angular momentum "
+        f"leaves beta' = {predicted:.3g} after the manoeuvre (eq. 9/10, rigid tethers), "
+        f"less than 1/{SPIN_REFUSAL_FACTOR:g} of the {needed:.3g} that keeps "
+        f"(1 + spin_margin)·√3|cos β| once the reel stops (eq. 12, the line horizontal "
+        "at the stop): the line cannot keep spinning; shorten the manoeuvre's change of "
+        "length, spin faster at the start, or set spin_margin: null to design without it"
+    )
+
+
+def spin_screen(manoeuvre: Manoeuvre, settings: OcpSettings) -> str | None:
+    """A warning when angular momentum leaves the spin condition to the line's orientation.
+
+    With |β'_f| ≥ (1 + m)√3 the condition holds after the stop at any orientation
+    (C ≥ 3((1 + m)² − 1), :func:`_spin_needed`); below it only if the reel stops with the
+    line near the local horizontal (where β' is slowest, so C largest), and below
+    :func:`_spin_needed` at none.
+    """
+    if settings.spin_margin is None:
+        return None
+    predicted = abs(predicted_final_spin_rate(manoeuvre))
     required = float(spin_threshold(0.0, settings.spin_margin))
     if predicted >= required:
         return None
+    needed = _spin_needed(settings)
+    rate = f"angular momentum predicts beta' = {predicted_final_spin_rate(manoeuvre):.3g}"
+    if predicted < needed:
+        return (
+            f"{rate} after the manoeuvre (eq. 9/10, rigid tethers), below the {needed:.3g} "
+            "that keeps the spin constraint after the reel stops at any orientation "
+            "(eq. 12): expect it infeasible"
+        )
+    # cos²β_f ≤ (β'² − C_needed)/3: the stop within this angle of the local horizontal.
+    largest_cos = math.sqrt((predicted**2 - needed**2) / 3.0)
+    angle = 90.0 - math.degrees(math.acos(min(largest_cos, 1.0)))
     return (
-        f"angular momentum predicts beta' = {predicted:.3g} after the manoeuvre (eq. 9/10, "
-        f"rigid tethers), below the (1 + spin_margin)·√3 = {required:.3g} the spin "
-        "constraint needs once the line passes the local vertical: expect it infeasible"
+        f"{rate} after the manoeuvre (eq. 9/10, rigid tethers), below the {required:.3g} "
+        f"= (1 + spin_margin)·√3 of the local vertical: the spin constraint then holds "
+        f"after the reel stops only if the line is within {angle:.3g} deg of the local "
+        "horizontal at the stop (eq. 12)"
     )

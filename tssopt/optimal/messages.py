@@ -37,6 +37,16 @@ def solve_status(result: CollocationResult, verification: dict, weighted: dict) 
             f"IPOPT {result.status}, but the re-simulation violates {', '.join(failing)} between "
             "collocation points"
         )
+    if not verification.get("scenarios_hold", True):
+        checks = verification.get("scenarios", [])
+        if verification.get("margins", {}).get("designed"):
+            checks = checks + verification["margins"]["corners"]
+        failing = [_scenario_failure(check) for check in checks]
+        return "acceptable", (
+            f"IPOPT {result.status}, but the re-simulation of scenario(s) "
+            + "; ".join(words for words in failing if words)
+            + " violates a constraint"
+        )
     modes = verification.get("modes", {})
     least = modes.get("optimal")
     if least is not None and modes.get("min_damping") is not None:
@@ -60,6 +70,14 @@ def solve_status(result: CollocationResult, verification: dict, weighted: dict) 
         f"IPOPT {result.status}; objective {weighted['optimal']:.4g} against the sine law's "
         f"{weighted['baseline']:.4g} (re-simulated)"
     )
+
+
+def _scenario_failure(check: dict) -> str:
+    """``EA x1.1 (taut_1)``: a scenario whose replay broke a constraint ("" if none)."""
+    if check["constraints_hold"]:
+        return ""
+    broken = [name for name, c in check["constraints"].items() if not c["holds"]]
+    return f"{check['words']} ({', '.join(broken) or check['resimulation_status']})"
 
 
 def failure_message(result: CollocationResult) -> str:

@@ -29,10 +29,11 @@ from tssopt.optimal.constraints import (
     spin_slack,
     taut_slack,
 )
-from tssopt.optimal.grid import Mesh
+from tssopt.optimal.grid import Mesh, TimeMap
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.multipliers import Multipliers, multipliers_on
 from tssopt.optimal.physics import point_outputs
+from tssopt.optimal.scenario_nlp import ScenarioNLP
 from tssopt.optimal.transcription import Transcription
 from tssopt.params import TWO_PI
 
@@ -58,7 +59,7 @@ class CollocationResult:
     build_time: float
     mesh: Mesh
     duration: float
-    window: float  # the window's length [rad]: the duration if free, else the horizon
+    window: float  # the window's length [rad]: the duration and settle if free, else the horizon
     gains: dict
     theta: np.ndarray  # all points (interval starts and collocation points), sorted
     states: np.ndarray  # physical x at ``theta``
@@ -75,6 +76,17 @@ class CollocationResult:
     given_laws: tuple | None  # the problem's own laws when the profile was not free
     interval_start_index: np.ndarray  # index in ``theta`` of each of mesh_theta
     multipliers: Multipliers | None = None  # IPOPT's, as densities over the window
+    settle: float = 0.0  # of a free duration: the window after the reel stops [rad]
+    scenarios: tuple = ()  # a robust design's other scenarios' results (the same profile)
+
+    @property
+    def time_map(self) -> TimeMap:
+        """θ of the window's places s (the settle after a free duration's manoeuvre)."""
+        theta_start = float(self.theta[0])
+        if not self.settle:
+            return TimeMap(theta_start, self.window)
+        split = float(self.mesh.breakpoints[self.mesh.end])
+        return TimeMap(theta_start, self.window - self.settle, self.settle, split)
 
     def profile_laws(self) -> tuple:
         """The optimal length profile of every tether, exactly, for replay (the given laws
@@ -284,40 +296,57 @@ def solve_collocation(
     if it has them.
     """
     transcription = Transcription(manoeuvre, settings, mesh, guess)
+    parts = [transcription] + [
+        Transcription(other, settings, mesh, own)
+        for other, own in zip(manoeuvre.scenarios, guess.get("scenarios", ()), strict=True)
+    ]
+    counted = [True] + [not other.margin for other in manoeuvre.scenarios]
+    nlp_of = (
+        ScenarioNLP(parts, settings.scenario_objective, counted)
+        if len(parts) > 1
+        else transcription
+    )
     options, warnings = ipopt_options(settings, verbose, manoeuvre.system.n_bodies)
-    starts = {"x0": transcription.w0}
+    starts = {"x0": nlp_of.w0}
     if warm_start:
         multipliers = guess.get("multipliers")
         if multipliers is not None:
-            starts["lam_g0"], starts["lam_x0"] = multipliers_on(
-                multipliers, transcription.row_keys, transcription.variable_keys
-            )
+            guesses = [guess, *guess.get("scenarios", ())]
+            on_parts = [
+                multipliers_on(own["multipliers"], part.row_keys, part.variable_keys)
+                for own, part in zip(guesses, parts, strict=True)
+            ]
+            if nlp_of is transcription:
+                starts["lam_g0"], starts["lam_x0"] = on_parts[0]
+            else:
+                starts["lam_g0"], starts["lam_x0"] = nlp_of.starting_multipliers(on_parts)
         dual = _MULTIPLIER_START_OPTIONS if multipliers is not None else {}
         chosen = {ipopt_option(key, value)[0] for key, value in settings.ipopt.items()}
         for key, value in {**_WARM_START_OPTIONS, **dual}.items():
             if key not in chosen:  # what the user set stays
                 options[key] = value
-    nlp = {"x": transcription.w, "f": transcription.f, "g": transcription.g}
+    nlp = {"x": nlp_of.w, "f": nlp_of.f, "g": nlp_of.g}
     started = time.perf_counter()
     exact = options.pop("exact_derivatives", True)
     if exact is True:
         exact = "grad_f,jac_g,hess_lag"
     for name in str(exact).split(",") if exact else ():
-        options[name] = getattr(transcription, name)
+        options[name] = getattr(nlp_of, name)
     solver = ca.nlpsol("tssopt_ocp", "ipopt", nlp, options)
-    build_time = transcription.build_time + time.perf_counter() - started
+    build_time = nlp_of.build_time + time.perf_counter() - started
     started = time.perf_counter()
     with _interrupts() as interrupted:
-        solution = solver(
-            **starts,
-            lbx=transcription.lbw,
-            ubx=transcription.ubw,
-            lbg=transcription.lbg,
-            ubg=transcription.ubg,
-        )
+        solution = solver(**starts, lbx=nlp_of.lbw, ubx=nlp_of.ubw, lbg=nlp_of.lbg, ubg=nlp_of.ubg)
     solve_time = time.perf_counter() - started
     stats = solver.stats()
-    result = _result(transcription, solution, stats, solve_time, build_time)
+    if nlp_of is transcription:
+        result = _result(transcription, solution, stats, solve_time, build_time)
+    else:  # the nominal's result, carrying every other scenario's
+        results = [
+            _result(part, nlp_of.scenario_solution(solution, k), stats, solve_time, build_time)
+            for k, part in enumerate(parts)
+        ]
+        result = dataclasses.replace(results[0], scenarios=tuple(results[1:]))
     if interrupted:
         raise SolveInterrupted(result)
     return result, transcription, warnings
@@ -360,9 +389,9 @@ def _result(transcription, solution, stats, solve_time, build_time) -> Collocati
     w_scaled = np.asarray(solution["x"]).ravel()
     values = transcription.unpack(w_scaled)
     duration = float(values["T"][0]) if settings.free_duration else manoeuvre.duration
-    window = duration if settings.free_duration else manoeuvre.horizon
+    time_map = transcription.time_map(duration)
     grid = transcription.grid
-    theta = grid.theta(manoeuvre.theta_start, window)
+    theta = time_map.theta(grid.places)
     states = (transcription.inverse @ values["Y"]).T
     accelerations = np.full((theta.size, manoeuvre.model.n_coordinates), np.nan)
     accelerations[grid.collocation_index] = values["Z"].T
@@ -381,7 +410,8 @@ def _result(transcription, solution, stats, solve_time, build_time) -> Collocati
         build_time=build_time,
         mesh=mesh,
         duration=duration,
-        window=window,
+        window=time_map.window,
+        settle=time_map.settle,
         gains=gains,
         theta=theta,
         states=states,

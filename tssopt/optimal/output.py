@@ -129,6 +129,7 @@ def summary_of(report: OptimizationReport, problem: Problem) -> dict:
             "optimal": result.duration / TWO_PI,
             "baseline": report.manoeuvre.duration / TWO_PI,
         },
+        "settle_orbits": result.settle / TWO_PI,
         "metrics": metrics_side_by_side(report),
         "verification": report.verification,
         "actuators": actuator_summary(report, problem),
@@ -196,6 +197,9 @@ def write_solution(
     if shaped is not None:  # the shape of the tethers with mass (tssopt.tether_report)
         columns = shape_columns(shaped, problem.scales.length)
         written.append(write_csv(directory / "tether_shape.csv", columns))
+    checks = report.verification.get("scenarios")
+    if checks:  # a robust design: every scenario's replay, one row each
+        written.append(write_csv(directory / "scenarios.csv", scenario_columns(checks)))
     summary = summary_of(report, problem)
     written.append(write_json(directory / "summary.json", summary))
     shown = [
@@ -357,6 +361,50 @@ def _mode_lines(modes: dict) -> list[str]:
     return lines
 
 
+def scenario_columns(checks: list[dict]) -> dict:
+    """scenarios.csv: per scenario its factors (1 where unchanged), every constraint's
+    smallest slack in its replay and whether they all hold (1/0)."""
+    factors = sorted({key for check in checks for key in check["factors"]})
+    names = list(checks[0]["constraints"])
+    columns = {"scenario": [check["scenario"] for check in checks]}
+    for key in factors:
+        columns[key] = [check["factors"].get(key, 1.0) for check in checks]
+    for name in names:
+        columns[f"min_slack_{name}"] = [check["constraints"][name]["min_slack"] for check in checks]
+    columns["holds"] = [int(check["constraints_hold"]) for check in checks]
+    return {key: np.asarray(values, dtype=float) for key, values in columns.items()}
+
+
+def _scenario_lines(verification: dict) -> list[str]:
+    """The report's section on a robust design's scenarios (none for a nominal design)."""
+    checks = verification.get("scenarios")
+    if not checks:
+        return []
+    lines = [
+        "",
+        "## Scenarios (the same profile and gains, each scenario's system; scenarios.csv)",
+        "",
+        "| scenario | " + " | ".join(checks[0]["constraints"]) + " | holds |",
+        "|---|" + "---|" * (len(checks[0]["constraints"]) + 1),
+    ]
+    for check in checks:
+        slacks = " | ".join(f"{c['min_slack']:.3g}" for c in check["constraints"].values())
+        lines.append(f"| {check['words']} | {slacks} | {check['constraints_hold']} |")
+    return lines
+
+
+def _settle_words(summary: dict) -> str:
+    """Where the verified window ends, when a free duration's settle runs on after it."""
+    settle = summary.get("settle_orbits", 0.0)
+    if not settle:
+        return ""
+    duration = summary["duration_orbits"]["optimal"]
+    return (
+        f", over the manoeuvre's {duration:.4g} orbit and the {settle:.3g} orbit after the "
+        "reel stops (optimize.settle)"
+    )
+
+
 def _report_markdown(
     report: OptimizationReport, problem: Problem, summary: dict, *, plots: bool = True
 ) -> str:
@@ -415,7 +463,8 @@ def _report_markdown(
         f"({verification.get('max_state_difference_state')}, θ = "
         f"{verification.get('max_state_difference_theta', float('nan')):.4g} rad)",
         f"- constraints hold between the collocation points: "
-        f"{verification.get('constraints_hold')} ({verification.get('samples')} samples)",
+        f"{verification.get('constraints_hold')} ({verification.get('samples')} samples)"
+        + _settle_words(summary),
         "- collocation and re-simulation agree on every weighted term (5 % of the total) and "
         f"every actuator's peak (10 %): {verification.get('agrees')}",
     ]
@@ -430,6 +479,7 @@ def _report_markdown(
             f"  - {name}: smallest slack {check['min_slack']:.3g} (tolerance "
             f"{check['tolerance']:.1g}): {'holds' if check['holds'] else 'VIOLATED'}"
         )
+    lines += _scenario_lines(verification)
     lines += _mode_lines(verification.get("modes", {}))
     lines += _tether_check_lines(summary["tether_check"])
     lines += _massless_check_lines(summary["massless_check"])

@@ -47,6 +47,9 @@ def _nlp_point_key(manoeuvre: Manoeuvre, settings: OcpSettings) -> tuple:
         manoeuvre.offset_radius.tobytes(),
         manoeuvre.saturation,
         manoeuvre.time_constant,
+        (manoeuvre.reel_rate, manoeuvre.reel_lag),  # and where the reel starts, for them:
+        manoeuvre.start_lengths.tobytes(),
+        np.asarray(manoeuvre.initial_rates).tobytes(),
         tuple(sorted(manoeuvre.gains.items())),
         settings.free_gains,
         settings.free_duration,
@@ -64,7 +67,9 @@ def nlp_point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
 
     Inputs ``v`` (scaled): the point's y (relative coordinates), z, profile, the
     interval's jerk, the free gains and, if free, the duration; ``s`` the point's place
-    in the normalised window; ``scales`` the nominal values (:func:`_scale_vector`).
+    in the normalised window, as the four coefficients of
+    :meth:`~tssopt.optimal.grid.TimeMap.point_coefficients`; ``scales`` the nominal
+    values (:func:`scale_vector`).
     Outputs, stacked: Θ y'/y_nom, Θ (l0', l0", jerk)/p_nom, the scaled residual
     M z - F, the taut and spin constraint values, and the integrands Θ·attitude,
     Θ·offset motion and Θ·Σ jerk² of the objective; ``offsets`` says where each block
@@ -86,7 +91,9 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
     ng, nT = len(free_gains), int(settings.free_duration)
     physics = point_function(manoeuvre, settings)
     v = ca.SX.sym("v", nx + nq + 3 * nt + nt + ng + nT)
-    s = ca.SX.sym("s")
+    # The point's place: θ = θ_start + a T + b and dθ/ds = da T + db with a free duration
+    # T (grid.TimeMap.point_coefficients), θ = θ_start + a · horizon for a fixed one.
+    s = ca.SX.sym("s", 4)
     sizes = {"y": nx, "z": nq, "p": 3 * nt, "u": nt, "g": ng, "T": 1, "residual": nq}
     sizes.update(strain=1, tension=1, spin=1, rate=1)
     scales = ca.SX.sym("scales", sum(sizes[name] for name in SCALE_FIELDS))
@@ -111,9 +118,15 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
         else:
             gains.append(manoeuvre.gains[name])
     gains = ca.vertcat(*gains)
-    window = parts[5][0] * nominal["T"] if nT else manoeuvre.horizon
-    theta = manoeuvre.theta_start + s * window
-    out = physics(theta=theta, y=y, z=z, profile=profile, gains=gains)
+    if nT:
+        duration = parts[5][0] * nominal["T"]
+        theta = manoeuvre.theta_start + (s[0] * duration + s[1])
+        window = s[2] * duration + s[3]  # dθ/ds
+    else:
+        window = manoeuvre.horizon
+        theta = manoeuvre.theta_start + s[0] * window
+    reeled = _reeled(profile, jerk, theta, manoeuvre)  # what the reel does of the command
+    out = physics(theta=theta, y=y, z=z, profile=reeled, gains=gains)
     rates = []
     for j in range(nt):
         rates += [profile[3 * j + 1], profile[3 * j + 2], jerk[j]]
@@ -170,6 +183,35 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
         "offsets": offsets,
         "warnings": messages,
     }
+
+
+def _reeled(profile, jerk, theta, manoeuvre: Manoeuvre):
+    """(l0, l0', l0") of every tether as a scenario's reel makes them of the command:
+    :class:`~tssopt.laws.ReeledLaw` at one point (the command τ late by
+    its own cubic, exact within an interval; at its initial rate before θ0 + τ), speed
+    times k. The nominal's reel follows exactly: the profile itself."""
+    factor, lag = manoeuvre.reel_rate, manoeuvre.reel_lag
+    if factor == 1.0 and lag <= 0:
+        return profile
+    elapsed = theta - manoeuvre.theta_start
+    parts = []
+    for j in range(manoeuvre.n_tethers):
+        length, rate, acceleration = profile[3 * j], profile[3 * j + 1], profile[3 * j + 2]
+        start, initial = manoeuvre.start_lengths[j], manoeuvre.initial_rates[j]
+        u = jerk[j]
+        if lag > 0:
+            shifted = (
+                length - lag * (rate - initial) + lag**2 * acceleration / 2 - lag**3 * u / 6,
+                rate - lag * acceleration + lag**2 * u / 2,
+                acceleration - lag * u,
+            )
+            before = (start + initial * elapsed, ca.SX(initial), ca.SX(0.0))
+            length, rate, acceleration = (
+                ca.if_else(elapsed < lag, early, late)
+                for early, late in zip(before, shifted, strict=True)
+            )
+        parts += [start + factor * (length - start), factor * rate, factor * acceleration]
+    return ca.vertcat(*parts)
 
 
 def scaled_terminal_function(manoeuvre: Manoeuvre, settings: OcpSettings, nominal: dict):

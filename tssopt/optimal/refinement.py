@@ -274,7 +274,7 @@ def _interval_setup(result: CollocationResult, manoeuvre: Manoeuvre, settings, r
     for integrating over the fraction of each interval k (vectorised)."""
     N = result.mesh.intervals
     first = result.interval_start_index[:-1]
-    widths = result.mesh.widths * result.window
+    widths = result.time_map.interval_widths(result.mesh)
     laws = result.profile_laws()
     if settings.free_profile:
         pieces = [law.pieces() for law in laws]

@@ -65,7 +65,7 @@ def trajectory_terms(
         "residual": float(final["residual"]),
         "effort": float(effort),
         "offset_motion": float(trapezoid(motion, x=theta)),
-        "time": window / TWO_PI,
+        "time": (window - manoeuvre.settle) / TWO_PI,  # the settle is not the manoeuvre's
         "spin": float(final["spin"]),
     }
 

@@ -28,7 +28,7 @@ from tssopt.ocp_settings import OcpSettings
 from tssopt.optimal.assembly import PointMap, sparse_matrix
 from tssopt.optimal.bounds import nominal_values, packed, variable_bounds
 from tssopt.optimal.constraints import active_limits, taut_bound
-from tssopt.optimal.grid import CollocationGrid, Mesh
+from tssopt.optimal.grid import CollocationGrid, Mesh, TimeMap
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.multipliers import PlaceKeys
 from tssopt.optimal.physics import attitude_components, relative_coordinates
@@ -185,9 +185,10 @@ class Transcription:
             rows += [self.variables.start("T")] if nT else []
             local[:, p] = rows
         places = grid.places[grid.collocation_index]
+        intervals = np.asarray(grid.interval_of)
         if start_point:
-            places = np.append(places, 0.0)
-        s_row = ca.DM(places).T
+            places, intervals = np.append(places, 0.0), np.append(intervals, 0)
+        s_row = ca.DM(self.time_map().point_coefficients(self.mesh, places, intervals))
         scales = ca.DM(scale_vector(self.nominal))
         self.points = PointMap(
             local=local,
@@ -472,6 +473,18 @@ class Transcription:
                 )
             ],
         )
+
+    def time_map(self, duration: float | None = None) -> TimeMap:
+        """θ of the window's places for a manoeuvre of ``duration`` [rad] (the guess's if
+        None): a free duration's manoeuvre and its settle, or the fixed horizon."""
+        manoeuvre = self.manoeuvre
+        if not self.settings.free_duration:
+            return TimeMap(manoeuvre.theta_start, manoeuvre.horizon)
+        duration = manoeuvre.duration if duration is None else duration
+        if not manoeuvre.settle:
+            return TimeMap(manoeuvre.theta_start, duration)
+        split = float(self.mesh.breakpoints[self.mesh.end])
+        return TimeMap(manoeuvre.theta_start, duration, manoeuvre.settle, split)
 
     def _window_expression(self):
         if self.settings.free_duration:

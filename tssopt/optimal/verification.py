@@ -30,6 +30,7 @@ from tssopt.optimal.physics import (
     relative_state_names,
 )
 from tssopt.optimal.terms import actuator_peaks, weighted_terms
+from tssopt.params import TWO_PI
 from tssopt.trajectory import Trajectory
 
 __all__ = [
@@ -38,6 +39,7 @@ __all__ = [
     "TERM_TOLERANCE",
     "agreement",
     "failing_taut_checks",
+    "replay_actuators",
     "replay_checks",
     "taut_backoff",
     "verify",
@@ -86,6 +88,7 @@ def verify(
         "constraints": checks,
         "constraints_hold": all(c["holds"] for c in checks.values()),
         "samples": int(np.sum(optimal.theta <= manoeuvre.theta_start + result.window + 1e-9)),
+        "window_orbits": result.window / TWO_PI,  # with a free duration's settle
     }
 
 
@@ -184,11 +187,31 @@ def taut_backoff(verification: dict, settings: OcpSettings) -> float | None:
 
 
 def failing_taut_checks(verification: dict) -> dict:
-    """The taut checks (``taut_1`` ...) of a verification that do not hold, by name."""
-    return {
+    """The taut checks (``taut_1`` ...) of a verification that do not hold, by name; a
+    robust design's scenario replays (``scenario_replays``) as ``s2:taut_1`` ..."""
+    failing = {
         name: check
         for name, check in verification.get("constraints", {}).items()
         if name.startswith("taut_") and not check["holds"]
+    }
+    for replay in verification.get("scenario_replays", ()):
+        for name, check in replay["constraints"].items():
+            if name.startswith("taut_") and not check["holds"]:
+                failing[f"s{replay['scenario']}:{name}"] = check
+    return failing
+
+
+def replay_actuators(run, manoeuvre, settings, result) -> dict:
+    """Each actuator's peak in a replay of ``result``, with its noise reserve: what
+    :func:`replay_checks` reads (for a replay that has no collocation to compare with)."""
+    peaks = actuator_peaks(run, manoeuvre, settings, result.gains, result.window)
+    reserves = noise_reserves(
+        result.gains, settings, manoeuvre.time_constant, manoeuvre.system.eccentricity
+    )
+    return {
+        name: {"resimulated": peak["peak"], "theta": peak["theta"]}
+        | ({"noise_reserve": float(reserves[name])} if name in reserves else {})
+        for name, peak in peaks.items()
     }
 
 
