@@ -241,20 +241,21 @@ def test_a_reel_that_lags_and_misjudges_its_speed_follows_the_command_exactly():
 
 
 def test_the_nlp_sees_the_reel_a_scenario_states(fig5):
-    """The point function's reel (point_nlp._reeled) is ReeledLaw at the points: a 2 %
-    speed error and a lag of 0.02 rad on a piecewise cubic command."""
+    """The point function's reel (physics.reeled_profile) is ReeledLaw at the points, to
+    the second order of its Taylor series: a 2 % speed error and a lag of 2e-3 rad on a
+    piecewise cubic command, the errors within τ³|u|/6, τ²|u|/2 and τ|u| (l0, l0', l0")."""
     import dataclasses
 
-    from tssopt.optimal.point_nlp import _reeled
+    from tssopt.laws import PiecewiseCubicLaw, ReeledLaw
+    from tssopt.optimal.grid import CollocationGrid
+    from tssopt.optimal.physics import reeled_profile
 
     settings = OcpSettings(intervals=8, jit=False)
     nominal = manoeuvre_of(fig5, settings)
-    reel = dataclasses.replace(nominal, reel_rate=1.02, reel_lag=0.02)
+    lag = 2e-3
+    reel = dataclasses.replace(nominal, reel_rate=1.02, reel_lag=lag)
     mesh = Mesh(breakpoints=np.linspace(0.0, 1.0, 9), end=8)
     guess, _ = initial_guess("smooth", nominal, settings, mesh, None)
-    from tssopt.laws import PiecewiseCubicLaw, ReeledLaw
-    from tssopt.optimal.grid import CollocationGrid
-
     grid = CollocationGrid.of(mesh, settings)
     theta = grid.theta(nominal.theta_start, nominal.horizon)
     starts = np.append(grid.start_index, theta.size - 1)
@@ -274,16 +275,34 @@ def test_the_nlp_sees_the_reel_a_scenario_states(fig5):
         jerk=jerk[:, 0],
     )
     profile = np.column_stack(command.evaluate(theta))  # the NLP's points on it
-    reeled = ReeledLaw(law=command, start=nominal.theta_start, rate_factor=1.02, lag=0.02)
+    reeled = ReeledLaw(law=command, start=nominal.theta_start, rate_factor=1.02, lag=lag)
     expected = np.column_stack(reeled.evaluate(theta))
-    theta_s, p_s, u_s = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("u", 1)
-    point = ca.Function("reel", [theta_s, p_s, u_s], [_reeled(p_s, u_s, theta_s, reel)])
-    k = np.minimum(np.searchsorted(theta[starts], theta - 0.02, side="right") - 1, 7)
-    for index in range(theta.size):
-        # The lagged command's own interval: the point's cubic is exact there.
-        interval = max(k[index], 0)
-        same = index // (settings.degree + 1) == interval or theta[index] < 0.02
-        if not same:
-            continue
-        got = np.asarray(point(theta[index], profile[index], jerk[interval])).ravel()
-        np.testing.assert_allclose(got, expected[index], rtol=1e-9, atol=1e-9)
+    theta_s, p_s = ca.SX.sym("t"), ca.SX.sym("p", 3)
+    point = ca.Function("reel", [theta_s, p_s], [reeled_profile(reel, theta_s, p_s)])
+    u = 1.02 * np.max(np.abs(jerk))
+    bound = np.array([lag**3 * u / 6, lag**2 * u / 2, lag * u]) * (1 + 1e-6) + 1e-9
+    got = np.array(
+        [np.asarray(point(t, values)).ravel() for t, values in zip(theta, profile, strict=True)]
+    )
+    assert np.all(np.abs(got - expected) <= bound)
+    assert np.max(np.abs(got - expected)[:, 2]) > 1e-3 * bound[2]  # the second order's error
+
+
+def test_a_problem_states_how_its_reel_follows_the_laws():
+    """control.reel: the laws as ReeledLaw, the lag in seconds at the problem's scales;
+    lag_s without scales, both lags, and tssopt solve of a reeled law are refused."""
+    from tssopt.laws import ReeledLaw
+    from tssopt.ocp_settings import OptimizationError
+
+    retrieval = PROBLEMS / "variants" / "v05_min_time_retrieval.yaml"
+    problem = load_problem(retrieval, ["control.reel={rate_factor: 1.01, lag_s: 0.05}"])
+    (law,) = problem.inputs.lengths
+    assert isinstance(law, ReeledLaw) and law.rate_factor == 1.01
+    assert law.lag == pytest.approx(0.05 * problem.scales.rate, rel=1e-15)  # τΩ
+    assert problem.echo()["tethers"][0]["reel"] == {"rate_factor": 1.01, "lag": law.lag}
+    with pytest.raises(ProblemError, match=r"control\.reel\.lag_s: needs the problem's scales"):
+        load_problem(PROBLEMS / "fig5.yaml", ["control.reel.lag_s=0.05"])
+    with pytest.raises(ProblemError, match=r"control\.reel: give lag or lag_s, not both"):
+        load_problem(retrieval, ["control.reel={lag: 1e-4, lag_s: 0.05}"])
+    with pytest.raises(OptimizationError, match=r"control\.reel: tssopt solve designs the command"):
+        manoeuvre_of(problem, problem.optimize)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from tssopt.laws import ReeledLaw
 from tssopt.ocp_settings import OFFSET_GAINS, OcpSettings
 from tssopt.optimal.manoeuvre import Manoeuvre
 from tssopt.optimal.modes import damping_cut
@@ -128,20 +127,9 @@ def damping_condition(
 
 
 def optimal_inputs(manoeuvre: Manoeuvre, result: CollocationResult):
-    """The model inputs of an optimum: its profile and gains with eq. (17); as a reel
-    with a scenario's speed error and lag follows it (:class:`~tssopt.laws.ReeledLaw`)."""
-    laws = result.profile_laws()
-    if manoeuvre.reel_rate != 1.0 or manoeuvre.reel_lag > 0:
-        laws = tuple(
-            ReeledLaw(
-                law=law,
-                start=manoeuvre.theta_start,
-                rate_factor=manoeuvre.reel_rate,
-                lag=manoeuvre.reel_lag,
-            )
-            for law in laws
-        )
-    return manoeuvre.inputs(laws, result.gains)
+    """The model inputs of an optimum: its profile and gains with eq. (17), as the
+    manoeuvre's reel follows the profile (:meth:`Manoeuvre.reeled`)."""
+    return manoeuvre.inputs(manoeuvre.reeled(result.profile_laws()), result.gains)
 
 
 def collocation_trajectory(manoeuvre: Manoeuvre, result: CollocationResult) -> Trajectory:

@@ -175,7 +175,7 @@ def _guess_laws(kind, manoeuvre: Manoeuvre) -> tuple:
 def initial_guess(kind, manoeuvre, settings, mesh, reference_terms) -> tuple[dict, np.ndarray]:
     """A guess dict and its points, from an IDAS run of the guess law on exactly them."""
     laws = _guess_laws(kind, manoeuvre)
-    inputs = manoeuvre.inputs(laws, manoeuvre.gains)
+    inputs = manoeuvre.inputs(manoeuvre.reeled(laws), manoeuvre.gains)  # as its reel does
     theta = CollocationGrid.of(mesh, settings).theta(manoeuvre.theta_start, manoeuvre.horizon)
     unique, inverse = np.unique(theta, return_inverse=True)
     # The sine law starts at its own commanded rate (the paper's l'_j0 = l'_je).
@@ -223,9 +223,12 @@ def warm_guess(
     theta = time_map.theta(CollocationGrid.of(mesh, settings).places)
     old = CollocationGrid.of(result.mesh, settings)
     k, fraction = old.locate(time_map.places(theta))
-    states = restarted_states(
-        result, manoeuvre, settings, k, fraction, chained=True, chain_ends=chain_ends
-    )
+    if not manoeuvre.exact_reel:  # the interval integrator's cubics are the command's
+        states = _reeled_replay(result, manoeuvre, theta)
+    else:
+        states = restarted_states(
+            result, manoeuvre, settings, k, fraction, chained=True, chain_ends=chain_ends
+        )
     laws = result.profile_laws()
     profile = _profile_from_laws(laws, theta)
     k_mid, _ = old.locate(0.5 * (mesh.breakpoints[:-1] + mesh.breakpoints[1:]))
@@ -248,6 +251,16 @@ def warm_guess(
             for own, other in zip(result.scenarios, manoeuvre.scenarios, strict=True)
         ]
     return guess
+
+
+def _reeled_replay(result: CollocationResult, manoeuvre: Manoeuvre, theta) -> np.ndarray:
+    """A scenario's states at ``theta``: an IDAS replay of ``result`` through its reel."""
+    inputs = manoeuvre.inputs(manoeuvre.reeled(result.profile_laws()), result.gains)
+    unique, inverse = np.unique(theta, return_inverse=True)
+    run = simulate(manoeuvre.system, manoeuvre.initial_state, unique, inputs=inputs)
+    if not run.success:
+        raise RuntimeError(f"the scenario's replay failed: {run.message}")
+    return run.extended_states[inverse]
 
 
 def scenario_guesses(kind, manoeuvre, settings, mesh, reference_terms) -> list[dict]:

@@ -151,6 +151,23 @@ class Manoeuvre:
             time_constant=self.time_constant,
         )
 
+    @property
+    def exact_reel(self) -> bool:
+        """Whether the reel follows its command exactly (the nominal's does)."""
+        return self.reel_rate == 1.0 and self.reel_lag <= 0
+
+    def reeled(self, laws: tuple) -> tuple:
+        """The laws as this scenario's reel follows them (:class:`~tssopt.laws.ReeledLaw`:
+        its speed factor and lag); the laws themselves for an exact reel."""
+        if self.exact_reel:
+            return tuple(laws)
+        return tuple(
+            ReeledLaw(
+                law=law, start=self.theta_start, rate_factor=self.reel_rate, lag=self.reel_lag
+            )
+            for law in laws
+        )
+
     def sine_laws(self) -> tuple:
         """The paper's sine law over the manoeuvre, per tether (the baseline and guess)."""
         return tuple(

@@ -41,6 +41,7 @@ __all__ = [
     "point_function",
     "point_input_function",
     "point_outputs",
+    "reeled_profile",
     "relative_coordinates",
     "relative_state_names",
     "terminal_terms",
@@ -157,9 +158,40 @@ def collocation_inputs(manoeuvre: Manoeuvre) -> Inputs:
     return manoeuvre.inputs(lengths, dict.fromkeys(GAINS, 0.0))
 
 
-def _point_parameters(manoeuvre: Manoeuvre, profile, gains) -> tuple[Inputs, ca.SX]:
-    """The point's inputs and their parameters: lengths (l0, l0', l0") from the profile."""
+def reeled_profile(manoeuvre: Manoeuvre, theta, profile):
+    """(l0, l0', l0") of every tether as the manoeuvre's reel makes them of the command.
+
+    :class:`~tssopt.laws.ReeledLaw` at one point: the command τ late, by the point's own
+    Taylor series to second order (its error τ³ |jerk| / 6, 1e-10 L_ref for a 0.05 s lag
+    on the bundled retrievals), at its initial rate before θ0 + τ, its speed times k. An
+    exact reel (the nominal's) returns the profile itself.
+    """
+    if manoeuvre.exact_reel:
+        return profile
+    factor, lag = manoeuvre.reel_rate, manoeuvre.reel_lag
+    elapsed = theta - manoeuvre.theta_start
+    parts = []
+    for j in range(manoeuvre.n_tethers):
+        length, rate, acceleration = profile[3 * j], profile[3 * j + 1], profile[3 * j + 2]
+        start, initial = manoeuvre.start_lengths[j], manoeuvre.initial_rates[j]
+        if lag > 0:
+            early = elapsed < lag
+            length = ca.if_else(
+                early,
+                start + initial * elapsed,
+                length - lag * (rate - initial) + lag**2 * acceleration / 2,
+            )
+            rate = ca.if_else(early, initial, rate - lag * acceleration)
+            acceleration = ca.if_else(early, 0.0, acceleration)
+        parts += [start + factor * (length - start), factor * rate, factor * acceleration]
+    return ca.vertcat(*parts)
+
+
+def _point_parameters(manoeuvre: Manoeuvre, theta, profile, gains) -> tuple[Inputs, ca.SX]:
+    """The point's inputs and their parameters: lengths (l0, l0', l0") from the profile,
+    as the manoeuvre's reel follows it (:func:`reeled_profile`)."""
     inputs = collocation_inputs(manoeuvre)
+    profile = reeled_profile(manoeuvre, theta, profile)
     lengths = []
     for j in range(manoeuvre.n_tethers):
         lengths += [profile[3 * j], profile[3 * j + 1], profile[3 * j + 2]]
@@ -168,13 +200,13 @@ def _point_parameters(manoeuvre: Manoeuvre, profile, gains) -> tuple[Inputs, ca.
 
 def _point_input(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
     """u at a point (x extended by a lagged mechanism's states), eq. (17) with ``gains``."""
-    inputs, parameters = _point_parameters(manoeuvre, profile, gains)
+    inputs, parameters = _point_parameters(manoeuvre, theta, profile, gains)
     return inputs.model_expression(manoeuvre.model, theta, x, parameters)
 
 
 def _mechanism_rates(manoeuvre: Manoeuvre, theta, x, profile, gains) -> ca.SX:
     """w' of a lagged mechanism at the extended state x (empty for an ideal one)."""
-    inputs, parameters = _point_parameters(manoeuvre, profile, gains)
+    inputs, parameters = _point_parameters(manoeuvre, theta, profile, gains)
     eccentricity = manoeuvre.system.eccentricity
     return inputs.model_mechanism_rates(manoeuvre.model, theta, x, parameters, eccentricity)
 
@@ -254,6 +286,9 @@ def point_function(manoeuvre: Manoeuvre, settings: OcpSettings) -> ca.Function:
         manoeuvre.offset_radius.tobytes(),
         manoeuvre.saturation,
         manoeuvre.time_constant,
+        (manoeuvre.reel_rate, manoeuvre.reel_lag),  # with where its reel starts
+        manoeuvre.start_lengths.tobytes(),
+        np.asarray(manoeuvre.initial_rates).tobytes(),
         settings.spin_margin,
         tuple(sorted(settings.attitude_weights.items())),
     )

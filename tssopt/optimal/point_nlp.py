@@ -125,8 +125,7 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
     else:
         window = manoeuvre.horizon
         theta = manoeuvre.theta_start + s[0] * window
-    reeled = _reeled(profile, jerk, theta, manoeuvre)  # what the reel does of the command
-    out = physics(theta=theta, y=y, z=z, profile=reeled, gains=gains)
+    out = physics(theta=theta, y=y, z=z, profile=profile, gains=gains)
     rates = []
     for j in range(nt):
         rates += [profile[3 * j + 1], profile[3 * j + 2], jerk[j]]
@@ -183,35 +182,6 @@ def _build_nlp_point(manoeuvre: Manoeuvre, settings: OcpSettings) -> dict:
         "offsets": offsets,
         "warnings": messages,
     }
-
-
-def _reeled(profile, jerk, theta, manoeuvre: Manoeuvre):
-    """(l0, l0', l0") of every tether as a scenario's reel makes them of the command:
-    :class:`~tssopt.laws.ReeledLaw` at one point (the command τ late by
-    its own cubic, exact within an interval; at its initial rate before θ0 + τ), speed
-    times k. The nominal's reel follows exactly: the profile itself."""
-    factor, lag = manoeuvre.reel_rate, manoeuvre.reel_lag
-    if factor == 1.0 and lag <= 0:
-        return profile
-    elapsed = theta - manoeuvre.theta_start
-    parts = []
-    for j in range(manoeuvre.n_tethers):
-        length, rate, acceleration = profile[3 * j], profile[3 * j + 1], profile[3 * j + 2]
-        start, initial = manoeuvre.start_lengths[j], manoeuvre.initial_rates[j]
-        u = jerk[j]
-        if lag > 0:
-            shifted = (
-                length - lag * (rate - initial) + lag**2 * acceleration / 2 - lag**3 * u / 6,
-                rate - lag * acceleration + lag**2 * u / 2,
-                acceleration - lag * u,
-            )
-            before = (start + initial * elapsed, ca.SX(initial), ca.SX(0.0))
-            length, rate, acceleration = (
-                ca.if_else(elapsed < lag, early, late)
-                for early, late in zip(before, shifted, strict=True)
-            )
-        parts += [start + factor * (length - start), factor * rate, factor * acceleration]
-    return ca.vertcat(*parts)
 
 
 def scaled_terminal_function(manoeuvre: Manoeuvre, settings: OcpSettings, nominal: dict):
