@@ -52,6 +52,11 @@ optimize:                     # tssopt solve (docs/optimize.md)
     # No min_damping: with the gains fixed it is a check, not a condition. The least damped
     # roll mode after this deployment has 0.099 (deploy.yaml designed the gains for 0.1 on
     # its own profile), reported with a warning; to ask more, free the gains.
+  # The reel steps its speed at the start (its inertia neglected; within |l0'| <= 5000
+  # and the brake's power): the design chooses the rate it leaves at, the satellites
+  # start at the law's. Held to the law's rate (initial_rate: law) this deployment takes
+  # 0.186 orbit, objective 0.744 (measured 2026-12-22).
+  boundary: {initial_rate: step}
   duration: {min: 0.01, max: 0.5}
   mesh: {intervals: 150, degree: 3}
   refine: {tolerance: 1.0e-3, rounds: 6}

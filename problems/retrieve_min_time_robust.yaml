@@ -5,8 +5,9 @@ description: >
   with margins: optimize.uncertainty states the default errors (EA +-10 %, the initial
   separation and spin rates +-1 %, the attitude rates from none to twice the nominal), and
   the design keeps every constraint at each corner, through the default settle of 0.1 orbit
-  after the reel stops. Its nominal design (the variant) goes slack in every corner of EA
-  and the separation rate (report.md, sweeps/retrieve_min_time_monte_carlo.yaml).
+  after the reel stops. Its nominal design (retrieve_min_time.yaml) goes slack at the
+  corners of EA, the separation rate and the reel's speed
+  (sweeps/retrieve_min_time_monte_carlo.yaml).
 system:
   bodies: 2
   C: 1.0e8
@@ -27,5 +28,6 @@ optimize:
   free: [profile, duration]
   objective: {time: 1.0, effort: 1.0e-4}
   constraints: {max_rate: 3000.0}
+  boundary: {initial_rate: step}   # the reel steps its speed at the start (as the nominal)
   duration: {min: 0.01, max: 0.5}
   uncertainty: {}             # the defaults (docs/optimize.md, "Robust designs and margins")

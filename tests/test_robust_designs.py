@@ -1,7 +1,7 @@
 """The bundled robust designs (slow): what margins and scenarios buy, and what they cost.
 
 ``retrieve_min_time_robust.yaml`` designs the minimum-time retrieval of
-``variants/v05_min_time_retrieval.yaml`` for the default uncertainty's corners (issue 33's
+``retrieve_min_time.yaml`` for the default uncertainty's corners (issue 33's
 item 4): replayed at each (EA ±10 %, the separation and spin rates ±1 %, the attitude
 rates, the reel's speed ±1 % and lag) it stays taut and spinning through 0.1 orbit after
 the reel stops, where the nominal design goes slack. ``retrieve_e005_robust.yaml`` is
@@ -27,7 +27,7 @@ def _solve(path: Path, out: Path) -> tuple[int, dict]:
 def test_the_minimum_time_retrieval_with_margins_stays_taut_where_the_nominal_goes_slack(
     tmp_path,
 ):
-    _, nominal = _solve(PROBLEMS / "variants" / "v05_min_time_retrieval.yaml", tmp_path / "n")
+    _, nominal = _solve(PROBLEMS / "retrieve_min_time.yaml", tmp_path / "n")
     code, robust = _solve(PROBLEMS / "retrieve_min_time_robust.yaml", tmp_path / "r")
     assert code == 0 and robust["status"] == "optimal", robust["message"]
     margins = robust["verification"]["margins"]

@@ -306,3 +306,30 @@ def test_a_problem_states_how_its_reel_follows_the_laws():
         load_problem(retrieval, ["control.reel={lag: 1e-4, lag_s: 0.05}"])
     with pytest.raises(OptimizationError, match=r"control\.reel: tssopt solve designs the command"):
         manoeuvre_of(problem, problem.optimize)
+
+
+def test_a_solved_profile_is_replayed_as_its_own_piecewise_cubic(tmp_path):
+    """A table law of a profile.csv with its rate, acceleration and jerk columns is the
+    optimum's exact cubic (a θ two rows share keeps the later row's jerk)."""
+    from tssopt.laws import PiecewiseCubicLaw
+
+    theta = np.array([0.0, 0.1, 0.1, 0.25, 0.4])
+    rows = [
+        (0.0, 1000.0, -1250.0, 0.0, -3.0e5),
+        (0.1, 1000.0 - 125.0 - 50.0, -1250.0 - 1500.0, -3.0e4, -3.0e5),
+        (0.1, 1000.0 - 125.0 - 50.0, -1250.0 - 1500.0, -3.0e4, 2.0e5),
+        (0.25, 600.0, -900.0, 0.0, 2.0e5),
+        (0.4, 500.0, 0.0, 0.0, 2.0e5),
+    ]
+    (tmp_path / "profile.csv").write_text(
+        "theta,l0_1,dl0_1,ddl0_1,dddl0_1\n" + "".join(",".join(map(str, r)) + "\n" for r in rows)
+    )
+    problem = load_problem(
+        IDEAL_FIG5,
+        [f'tethers[0]={{"law": "table", "file": "{tmp_path / "profile.csv"}"}}', "optimize=null"],
+    )
+    (law,) = problem.inputs.lengths
+    assert isinstance(law, PiecewiseCubicLaw)
+    np.testing.assert_array_equal(law.mesh, np.unique(theta))
+    np.testing.assert_array_equal(law.jerk, [-3.0e5, 2.0e5, 2.0e5])
+    assert problem.echo()["tethers"][0]["exact"].startswith("piecewise cubic")

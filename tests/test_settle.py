@@ -162,3 +162,25 @@ def test_a_minimum_time_retrieval_holds_its_constraints_through_the_settle(tmp_p
     after = profile["orbits"] > duration + 1e-6
     assert after.sum() > 10
     np.testing.assert_allclose(profile["l0_1"][after], 500.0, rtol=0, atol=1e-9)
+
+
+def test_a_reel_rate_limit_keeps_the_profile_starting_at_the_separation_rate():
+    """With max_rate the profile's rate at the start stays fixed to the satellites'
+    separation rate (boundary.initial_rate: law); the limit bounded it to ±3000 before."""
+    import dataclasses
+
+    from tssopt.optimal.grid import initial_mesh
+    from tssopt.optimal.guess import initial_guess
+    from tssopt.optimal.transcription import Transcription
+
+    problem = load_problem(MIN_TIME_RETRIEVAL, ["optimize.mesh.intervals=10"])
+    settings = dataclasses.replace(problem.optimize, jit=False)
+    manoeuvre = manoeuvre_of(problem, settings)
+    mesh = initial_mesh(manoeuvre, settings)
+    guess, _ = initial_guess(settings.guess, manoeuvre, settings, mesh, None)
+    nlp = Transcription(manoeuvre, settings, mesh, guess)
+    start = nlp.variables.index("P", 1, 0)
+    scale = nlp.nominal["w"][start]
+    assert nlp.lbw[start] * scale == nlp.ubw[start] * scale == pytest.approx(-1250.0)
+    inside = nlp.variables.index("P", 1, 5)
+    assert nlp.ubw[inside] * nlp.nominal["w"][inside] == pytest.approx(3000.0)

@@ -23,14 +23,6 @@ NOT_YET: dict[str, str] = {}
 # fallback solves it (337 + 92 iterations in round 1, objective 0.3531 as benchmarked,
 # 160 s); without it the suite waited more than 28 minutes.
 WALL_LIMITED: set[str] = {"v06_min_time_deploy"}
-# Converged and verified (every constraint holds, at every corner too when designed for),
-# but `acceptable`: v05's free duration carries the 0.1-orbit settle after the reel stops
-# since issue 33, where its tether's axial mode (632 rad per rad, undamped: no tension
-# loop) rings and the replay's offset peaks exceed the collocation's by 12-13 % (measured
-# 2026-12-22: stroke 0.0519 against 0.0585, speed 8.95 against 10.1).
-ACCEPTABLE: dict[str, str] = {
-    "v05_min_time_retrieval": "offset peaks in the settle's undamped axial ringing"
-}
 
 
 @pytest.mark.parametrize("path", VARIANTS, ids=lambda p: p.stem)
@@ -55,10 +47,5 @@ def test_every_variant_is_solved_and_verified_with_its_defaults(path, tmp_path):
     limit = ["--set", "optimize.solver.max_wall_time=120"] if limited else []
     code = main(["solve", str(path), "-o", str(out), "-q", "--no-plots", *limit])
     summary = json.loads((out / "summary.json").read_text())
-    if path.stem in ACCEPTABLE:
-        assert summary["status"] == "acceptable", summary["message"]
-        assert "collocation and re-simulation differ" in summary["message"]
-        assert summary["verification"]["constraints_hold"]
-        return
     assert code == 0 and summary["status"] == "optimal", summary["message"]
     assert summary["verification"]["constraints_hold"] and summary["verification"]["agrees"]

@@ -23,7 +23,7 @@ from pydantic import ValidationError
 from tssopt.control import OFFSET_GAINS
 from tssopt.equilibrium import AttitudeRates, initial_state
 from tssopt.inputs import Inputs, control_gains, feedback_inputs
-from tssopt.laws import ConstantLength, ReeledLaw, SineLaw, TableLaw
+from tssopt.laws import ConstantLength, PiecewiseCubicLaw, ReeledLaw, SineLaw, TableLaw
 from tssopt.ocp_settings import OcpSettings, settings_from_spec
 from tssopt.params import (
     TWO_PI,
@@ -79,8 +79,9 @@ class Problem:
         β0' of every tether.
     rates : AttitudeRates
         Initial χ', φ', γ', η'.
-    separation_rate : str
-        ``"law"`` (l_j' starts at the commanded l_j0') or ``"zero"``.
+    separation_rate : str, float or tuple
+        ``"law"`` (l_j' starts at the commanded l_j0'), ``"zero"``, or l_j' itself (one
+        number for every tether, or one each: what a replay of a solved design starts at).
     separation_factor : float
         l_j' at the start over the law's (``initial.separation_factor``; 1: as commanded).
     theta_start : float
@@ -114,7 +115,7 @@ class Problem:
     inputs: Inputs
     spin_rate: float
     rates: AttitudeRates
-    separation_rate: str
+    separation_rate: str | float | tuple
     theta_start: float
     orbits: float
     samples_per_orbit: int
@@ -142,8 +143,13 @@ class Problem:
         """
         lengths, rates = self.inputs.commanded_lengths(self.theta_start)
         if separation_rates is None:
-            law = self.separation_factor * np.asarray(rates, dtype=float)
-            separation_rates = law if self.separation_rate == "law" else 0.0
+            if self.separation_rate == "law":
+                separation_rates = self.separation_factor * np.asarray(rates, dtype=float)
+            elif self.separation_rate == "zero":
+                separation_rates = 0.0
+            else:  # stated: l_j' itself
+                stated = np.asarray(self.separation_rate, dtype=float)
+                separation_rates = self.separation_factor * np.broadcast_to(stated, np.shape(rates))
         return initial_state(
             self.system if system is None else system,
             spin_rate=self.spin_rate,
@@ -226,6 +232,18 @@ def _describe_law(law, metres_per_unit: float) -> dict:
             "to_m": law.final_length * metres_per_unit,
             "orbits": law.duration,
             "start_orbits": law.start,
+        }
+    if isinstance(law, PiecewiseCubicLaw):
+        return {
+            "law": "table",
+            "exact": "piecewise cubic (profile.csv of tssopt solve)",
+            "points": int(law.mesh.size),
+            "orbits": [float(law.mesh[0] / TWO_PI), float(law.mesh[-1] / TWO_PI)],
+            "length": [float(law.length[0]), float(law.length[-1])],
+            "length_m": [
+                float(law.length[0] * metres_per_unit),
+                float(law.length[-1] * metres_per_unit),
+            ],
         }
     return {
         "law": "table",
@@ -441,7 +459,9 @@ def parse_problem(data: dict, *, base: Path | None = None, source: Path | None =
         inputs=inputs,
         spin_rate=spec.initial.spin_rate,
         rates=AttitudeRates(**spec.initial.rates.model_dump()),
-        separation_rate=spec.initial.separation_rate,
+        separation_rate=spec.initial.separation_rate
+        if isinstance(spec.initial.separation_rate, str | float)
+        else tuple(spec.initial.separation_rate),
         separation_factor=spec.initial.separation_factor,
         theta_start=TWO_PI * settings.start,
         orbits=settings.orbits,
@@ -584,6 +604,9 @@ def _table_law(spec: TableSpec, where: str, unit: float, base: Path | None, prob
                 f"column: {metric}"
             )
             return None
+        exact = _exact_profile(columns, spec.column, theta)
+        if exact is not None:  # a profile.csv of tssopt solve: its own piecewise cubic
+            return exact
         length = columns[spec.column]
     else:
         if spec.length is None or len(spec.length) != len(spec.orbits):
@@ -618,6 +641,33 @@ def _reeled_laws(spec: ProblemSpec, laws: list, scales, problems: list) -> list:
         return laws
     start = TWO_PI * spec.simulate.start
     return [ReeledLaw(law=law, start=start, rate_factor=reel.rate_factor, lag=lag) for law in laws]
+
+
+def _exact_profile(columns: dict, column: str, theta) -> PiecewiseCubicLaw | None:
+    """The exact piecewise cubic of a ``tssopt solve`` profile.csv (l0_j, dl0_j, ddl0_j and
+    dddl0_j, nondimensional, at its collocation points), or None for another table.
+
+    An optimum is a cubic with constant jerk on each interval; replayed through the
+    B-spline of its l0 column alone its rate is off (on a minimum-time retrieval enough to
+    let the tether go slack, measured). A θ that two rows share (an interval's end and the
+    next one's start) keeps the later row, whose jerk is the next interval's.
+    """
+    match = re.fullmatch(r"l0_(\d+)(_m)?", column)
+    if match is None:
+        return None
+    names = [f"{prefix}l0_{match[1]}" for prefix in ("", "d", "dd", "ddd")]
+    if not all(name in columns for name in names):
+        return None
+    last = theta.size - 1 - np.unique(theta[::-1], return_index=True)[1]  # later rows
+    rows = np.sort(last)
+    values = [np.asarray(columns[name], dtype=float)[rows] for name in names]
+    return PiecewiseCubicLaw(
+        mesh=np.asarray(theta, dtype=float)[rows],
+        length=values[0],
+        rate=values[1],
+        acceleration=values[2],
+        jerk=values[3][:-1],
+    )
 
 
 def _time_constant(offset, scales, problems: list) -> float:

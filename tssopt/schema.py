@@ -211,7 +211,7 @@ class RatesSpec(_Spec):
 class InitialSpec(_Spec):
     spin_rate: Number
     rates: RatesSpec = RatesSpec()
-    separation_rate: Literal["law", "zero"] = "law"
+    separation_rate: Literal["law", "zero"] | Number | list[Number] = "law"
     # The satellites' true separation rate over the law's (a measured state's error): a
     # sweep's Monte Carlo draws it; tssopt solve designs from the state it gives.
     separation_factor: Number = Field(default=1.0, gt=0)
@@ -323,7 +323,7 @@ class ConstraintsSpec(_Spec):
 
 
 class BoundarySpec(_Spec):
-    initial_rate: Literal["law", "free"] | Number = "law"
+    initial_rate: Literal["law", "step", "free"] | Number = "law"
     initial_acceleration: Literal["free"] | Number = 0.0
     final_rate: Literal["free"] | Number = 0.0
     final_acceleration: Literal["free"] | Number = 0.0

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from tssopt.laws import ConstantLength, SineLaw, TableLaw
+from tssopt.laws import ConstantLength, PiecewiseCubicLaw, SineLaw, TableLaw
 from tssopt.params import ReferenceScales, SystemParameters
 
 __all__ = [
@@ -95,7 +95,7 @@ def largest_length(law) -> float:
         return law.length
     if isinstance(law, SineLaw):
         return max(law.start_length, law.final_length)
-    if isinstance(law, TableLaw):
+    if isinstance(law, TableLaw | PiecewiseCubicLaw):
         return float(np.max(law.length))
     raise TypeError(f"{type(law).__name__}: no largest length")
 

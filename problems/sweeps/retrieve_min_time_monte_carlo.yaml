@@ -5,14 +5,14 @@ description: >
   initial separation and spin rates within +-1 %, the attitude rates from none to twice
   the nominal, the reel's speed within +-1 % of the commanded and its lag up to 0.05 s.
   Two designs are replayed, unchanged, on the same 200 samples: the nominal
-  one (variants/v05_min_time_retrieval.yaml, optimal for the nominal system) and the one
+  one (retrieve_min_time.yaml, optimal for the nominal system) and the one
   designed with margins (retrieve_min_time_robust.yaml). Each replay runs 0.3 orbit, past
   the 0.1 orbit after the reel stops. Events: a tether goes slack, the spin condition is
   lost, the simulation fails; their rates come with 95 % (Clopper-Pearson) intervals.
 base: ../retrieve_min_time_robust.yaml
 command: replay
 designs:
-  nominal: {solve: ../variants/v05_min_time_retrieval.yaml}
+  nominal: {solve: ../retrieve_min_time.yaml}
   robust: {solve: ../retrieve_min_time_robust.yaml}
 samples:
   count: 200

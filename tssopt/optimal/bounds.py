@@ -137,11 +137,6 @@ def variable_bounds(
     n_points = slices["P"][1][1]
     end_column = nlp.mesh.end * (d + 1)
     for j in range(nt):
-        fix("P", 3 * j, 0, manoeuvre.start_lengths[j])
-        if settings.initial_rate is not None:
-            fix("P", 3 * j + 1, 0, manoeuvre.initial_rates[j])
-        if settings.initial_acceleration is not None:
-            fix("P", 3 * j + 2, 0, settings.initial_acceleration)
         # The manoeuvre ends at mesh point `end`. After it (if the window runs on) the
         # length holds, so it ends at rest. The profile there is fixed by bounds and
         # has no collocation equations (measured: fixing it takes IPOPT 28 iterations
@@ -163,6 +158,14 @@ def variable_bounds(
             bound_row("P", 3 * j + 2, -limit, limit, range(end_column))
         if settings.max_jerk is not None:
             bound_row("U", j, -settings.max_jerk, settings.max_jerk, range(nlp.mesh.end))
+        # The start after the reel's limits, which must not free it (they did until
+        # 2026-12-22: with max_rate the profile left at -1331 per rad while the
+        # satellites separated at the law's -1250; the screens refuse a start over them).
+        fix("P", 3 * j, 0, manoeuvre.start_lengths[j])
+        if settings.initial_rate not in (None, "step"):  # "step": the reel steps its speed
+            fix("P", 3 * j + 1, 0, manoeuvre.initial_rates[j])
+        if settings.initial_acceleration is not None:
+            fix("P", 3 * j + 2, 0, settings.initial_acceleration)
         if not settings.free_profile:
             # The problem's own law (gains only): its values at every point, by bounds.
             for row in range(3 * j, 3 * j + 3):

@@ -246,7 +246,7 @@ def manoeuvre_of(problem: Problem, settings: OcpSettings) -> Manoeuvre:
     baseline_state = problem.initial_state()
     chain = np.asarray(model.chain(baseline_state)).ravel()
     separation = np.array([chain[layout.rate(layout.length(j))] for j in range(system.n_tethers)])
-    if settings.initial_rate == "law":
+    if settings.initial_rate in ("law", "step"):  # "step": the reel's own start is free
         rates = separation
     else:
         rates = np.full(system.n_tethers, float(settings.initial_rate or 0.0))

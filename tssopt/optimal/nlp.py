@@ -296,8 +296,10 @@ def solve_collocation(
     if it has them.
     """
     transcription = Transcription(manoeuvre, settings, mesh, guess)
+    # The gains' conditions and trust region are the design's, so every scenario's too.
+    shared = {key: guess[key] for key in ("gain_cuts", "gain_box") if key in guess}
     parts = [transcription] + [
-        Transcription(other, settings, mesh, own)
+        Transcription(other, settings, mesh, {**own, **shared})
         for other, own in zip(manoeuvre.scenarios, guess.get("scenarios", ()), strict=True)
     ]
     counted = [True] + [not other.margin for other in manoeuvre.scenarios]

@@ -80,7 +80,8 @@ def reel_refusals(manoeuvre: Manoeuvre, settings: OcpSettings) -> list[str]:
         where = f"the manoeuvre's {manoeuvre.duration / TWO_PI:.4g} orbit (the tethers' law)"
     refusals = []
     for j in range(manoeuvre.n_tethers):
-        start_rate = manoeuvre.initial_rates[j] if settings.initial_rate is not None else None
+        fixed = settings.initial_rate not in (None, "step")
+        start_rate = manoeuvre.initial_rates[j] if fixed else None
         if start_rate is not None and settings.max_rate is not None:
             if abs(start_rate) > settings.max_rate * (1.0 + 1e-9):
                 refusals.append(

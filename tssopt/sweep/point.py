@@ -69,6 +69,14 @@ def design_overrides(directory: Path, n_tethers: int | None = None) -> tuple[str
         + json.dumps({"law": "table", "file": profile, "column": f"l0_{j}{'_m' if metres else ''}"})
         for j in tethers
     ]
+    # The replay starts where the solve started: the satellites' separation rates of its
+    # collocation (a design may leave the reel at another rate, boundary.initial_rate: step).
+    collocation = directory / "collocation.csv"
+    if collocation.exists():
+        first = read_csv(collocation)
+        rates = [float(first[f"dl_{j}"][0]) for j in tethers if f"dl_{j}" in first]
+        if len(rates) == len(tethers):
+            overrides.append(f"initial.separation_rate={json.dumps(rates)}")
     for name, value in summary["gains"]["optimal"].items():
         group = "offset" if name in OFFSET_GAINS else "tension" if name in TENSION_GAINS else None
         if group is not None:
