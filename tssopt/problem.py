@@ -233,28 +233,21 @@ def _describe_law(law, metres_per_unit: float) -> dict:
             "orbits": law.duration,
             "start_orbits": law.start,
         }
-    if isinstance(law, PiecewiseCubicLaw):
-        return {
-            "law": "table",
-            "exact": "piecewise cubic (profile.csv of tssopt solve)",
-            "points": int(law.mesh.size),
-            "orbits": [float(law.mesh[0] / TWO_PI), float(law.mesh[-1] / TWO_PI)],
-            "length": [float(law.length[0]), float(law.length[-1])],
-            "length_m": [
-                float(law.length[0] * metres_per_unit),
-                float(law.length[-1] * metres_per_unit),
-            ],
-        }
-    return {
+    exact = isinstance(law, PiecewiseCubicLaw)
+    theta = law.mesh if exact else law.theta
+    words = {
         "law": "table",
-        "points": int(law.theta.size),
-        "orbits": [float(law.theta[0] / TWO_PI), float(law.theta[-1] / TWO_PI)],
+        "points": int(theta.size),
+        "orbits": [float(theta[0] / TWO_PI), float(theta[-1] / TWO_PI)],
         "length": [float(law.length[0]), float(law.length[-1])],
         "length_m": [
             float(law.length[0] * metres_per_unit),
             float(law.length[-1] * metres_per_unit),
         ],
     }
+    if exact:
+        words["exact"] = "piecewise cubic (profile.csv of tssopt solve)"
+    return words
 
 
 def load_problem(path: str | Path, overrides: Sequence[str] = ()) -> Problem:
