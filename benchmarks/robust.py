@@ -7,8 +7,8 @@
 (``optimize.scenarios.samples``: EA uniform in [0.9, 1.1], the initial separation rate
 normal about 1 with σ 0.005), in fresh processes, in turn (A B A B ...), on one object
 cache filled by a first pair that is not counted. ``min_time``: the minimum-time
-retrieval (``variants/v05_min_time_retrieval.yaml``) against the same with margins
-(``retrieve_min_time_robust.yaml``: the uncertainty's eight corners).
+retrieval (``retrieve_min_time.yaml``) against the same with margins
+(``retrieve_min_time_robust.yaml``: the uncertainty's eleven corners).
 
 Writes ``robust_results.json`` and prints a markdown table (medians, the ratio pair by
 pair). Issue 33's target: five scenarios on Fig. 5 within 5x the nominal wall time.
@@ -32,7 +32,7 @@ FIVE_SCENARIOS = (
 CASES = {
     "fig5": (("retrieve_e005", []), ("retrieve_e005", [FIVE_SCENARIOS])),
     "min_time": (
-        ("variants/v05_min_time_retrieval", []),
+        ("retrieve_min_time", []),
         ("retrieve_min_time_robust", []),
     ),
 }

@@ -64,6 +64,9 @@ def test_a_reel_too_slow_for_the_duration_is_refused_at_once(capsys, tmp_path):
         PROBLEMS / "deploy_min_time.yaml",
         "optimize.constraints.max_rate=1000",
         "optimize.duration.max=0.2",
+        # The file's reel steps its speed at the start (initial_rate: step); held to the
+        # law's rate it would start over the limit as well.
+        "optimize.boundary.initial_rate=law",
     )
     assert code == 2 and wall < 30.0
     assert "infeasible before any solve" in error
