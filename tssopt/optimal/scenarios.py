@@ -112,10 +112,7 @@ def scenario_manoeuvres(problem, nominal: Manoeuvre, settings: OcpSettings) -> M
     stated), the uncertainty's corners."""
     others = [_scenario_manoeuvre(problem, nominal, s) for s in settings.scenarios]
     if settings.margins:
-        others += [
-            _scenario_manoeuvre(problem, nominal, corner, margin=True)
-            for corner in corners(settings, nominal.system)
-        ]
+        others += corner_manoeuvres(problem, nominal, settings)
     return dataclasses.replace(nominal, scenarios=tuple(others)) if others else nominal
 
 
